@@ -6,3 +6,8 @@ A new unit is added here once its package exists (see README, "Adding a unit").
 UNITS: dict[str, str] = {
     "Airframe": "fmus.airframe.fmu:AirframeSlave",
 }
+
+#: modules with a ``register(subparsers)`` adding a unit's ``aerofmu <unit> ...`` analyses
+ANALYSIS_COMMANDS: tuple[str, ...] = (
+    "fmus.airframe.cli",
+)

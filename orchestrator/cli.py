@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import importlib
 import sys
 from pathlib import Path
 
@@ -168,8 +169,9 @@ def main(argv: list[str] | None = None) -> int:
     _add_run(commands)
     from .plot import register as register_plot
     register_plot(commands)
-    from fmus.airframe.cli import register as register_airframe
-    register_airframe(commands)
+    from fmus.registry import ANALYSIS_COMMANDS
+    for module in ANALYSIS_COMMANDS:
+        importlib.import_module(module).register(commands)
     swap = commands.add_parser("check-swap", help="check that FMUs can replace components of a system")
     swap.add_argument("system", help="the .ssp archive, SSP folder or .ssd file")
     swap.add_argument("swaps", nargs="+", metavar="COMPONENT=FMU")
