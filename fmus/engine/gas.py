@@ -1,0 +1,494 @@
+"""Ideal-gas properties of dry air and kerosene/air combustion products (book 5.2, 5.7).
+
+Every engine component takes cp, h, R and gamma from here, as functions of temperature
+T (K) and fuel/air ratio ``far`` (kg of fuel per kg of dry air, Eq. 5.125). Arguments and
+results are plain floats in SI units.
+
+Method (D. J. Diston, *Aircraft Dynamics*, Wiley 2024):
+
+- species N2, O2, Ar, CO2, H2O, Ne as NASA 7-coefficient polynomials (NASA-TM-4513), read
+  from ``fmus/data/gas_species.toml``; gas constant R = R0/mu (5.7, 5.123);
+- dry air of Table 5.5 mixed by mole fractions (5.118-5.119), R0 = 8314.510 J/(kmol K);
+- kerosene as (CH2)n burnt completely, 2 CH2 + 3 O2 -> 2 CO2 + 2 H2O (section 5.7.5); the
+  products are the two-component mixture "air" + "products of the fuel" mixed by mass with
+  the mass ratio lambda = far (5.116-5.117, 5.125); per kg of dry air every extensive
+  property is linear in far. Fuel beyond stoichiometric (far > FAR_STOICHIOMETRIC ~ 0.0676)
+  finds no oxygen and is carried unburnt as Jet-A(g) vapour;
+- enthalpy integrated from T_MIN = 200 K (5.111-5.113): h(T_MIN) = 0 for every species, so
+  mixing by mass conserves enthalpy exactly. The book's Eq. 5.112 adds cp(T_MIN) T_MIN,
+  which cancels from every difference (5.113); below T_MIN cp is held constant (5.112);
+- entropy function phi(T) = integral of cp/T dT from T_MIN, so an isentropic process obeys
+  phi(T2) - phi(T1) = R ln(P2/P1), the variable-cp form of 5.18-5.19, and a polytropic one
+  the same with R/eta (compression) or eta R (expansion), the form of 5.22-5.23;
+- combustion: the energy balance of 5.65 / 5.92, with the heating value stated at 298.15 K
+  so that the change of composition is accounted consistently (see ``combustor_exit_enthalpy``);
+- Pelton's boundary of negligible dissociation, 5.124.
+
+No tabulation: the polynomials are evaluated directly (Horner), so the properties are the
+NASA-TM-4513 polynomials exactly; the inverses T(h), T(phi) are Newton iterations converged
+to 1e-9 K. Valid for T_MIN..T_MAX (the polynomials themselves hold to 5000 K) and far
+0..FAR_MAX; far above stoichiometric is an extrapolation (unburnt vapour, no dissociation).
+"""
+
+from __future__ import annotations
+
+import math
+import tomllib
+from pathlib import Path
+
+DATA_FILE = Path(__file__).resolve().parent.parent / "data" / "gas_species.toml"
+
+T_MIN = 200.0          # K, lower limit and enthalpy datum (Eq. 5.112)
+T_MAX = 2200.0         # K, upper limit of the stated validity (Figure 5.17)
+FAR_MAX = 0.1          # upper limit of the stated validity (Figure 5.17)
+T_LIMIT = 6000.0       # K, beyond this a temperature is refused as nonsense
+FAR_LIMIT = 1.0        # beyond this a fuel/air ratio is refused as nonsense
+PELTON_PRESSURE = 1.0e5  # Pa, the bar of Eq. 5.124
+
+_NEWTON_TOLERANCE = 1e-9   # K
+_NEWTON_ITERATIONS = 50
+
+
+# --------------------------------------------------------------------------------------
+# Data: per-kg polynomials of the three mixture components (built once at import)
+
+def _read(path: Path) -> dict:
+    with open(path, "rb") as file:
+        return tomllib.load(file)
+
+
+def _species_polynomials(name: str, entry: dict, r0: float) -> tuple:
+    """(t_mid, low, high) per kg of the species: cp coefficients times R, then h and phi constants.
+
+    Each range is (c0, c1, c2, c3, c4, h0, s0) with cp = c0 + c1 T + ... + c4 T^4 (J/(kg K)),
+    h = c0 T + c1 T^2/2 + ... + h0 and phi = c0 ln T + c1 T + c2 T^2/2 + ... + s0; the constants
+    are set so that h = phi = 0 at T_MIN on the low range, and the high range keeps the
+    polynomials' own offset (NASA fits join at t_mid).
+    """
+    try:
+        mu = float(entry["molecular_mass"])
+        t_low, t_mid, _t_high = (float(t) for t in entry["temperature_ranges"])
+        low = [float(a) for a in entry["low"]]
+        high = [float(a) for a in entry["high"]]
+    except (KeyError, TypeError, ValueError) as error:
+        raise ValueError(f"{DATA_FILE.name}: species {name}: {error!r}") from None
+    if len(low) != 7 or len(high) != 7 or mu <= 0.0:
+        raise ValueError(f"{DATA_FILE.name}: species {name}: 7 coefficients per range and "
+                         "a positive molecular_mass are required")
+    r = r0 / mu
+
+    def per_kg(a):
+        return [a[0] * r, a[1] * r, a[2] * r, a[3] * r, a[4] * r, a[5] * r, a[6] * r]
+
+    low, high = per_kg(low), per_kg(high)
+    h_at_t_min, phi_at_t_min = _poly_h(low, T_MIN), _poly_phi(low, T_MIN)
+    for coefficients in (low, high):
+        coefficients[5] -= h_at_t_min
+        coefficients[6] -= phi_at_t_min
+    return t_mid, tuple(low), tuple(high)
+
+
+def _poly_h(c, t):
+    return t * (c[0] + t * (c[1] / 2 + t * (c[2] / 3 + t * (c[3] / 4 + t * c[4] / 5)))) + c[5]
+
+
+def _poly_phi(c, t):
+    return c[0] * math.log(t) + t * (c[1] + t * (c[2] / 2 + t * (c[3] / 3 + t * c[4] / 4))) + c[6]
+
+
+def _combine(parts: list[tuple[float, tuple]]) -> tuple:
+    """Weighted sum of species polynomials (all must join at the same t_mid)."""
+    t_mids = {t_mid for _, (t_mid, _, _) in parts}
+    if len(t_mids) != 1:
+        raise ValueError(f"{DATA_FILE.name}: species must share one middle temperature, "
+                         f"got {sorted(t_mids)}")
+    low = [sum(w * p[1][k] for w, p in parts) for k in range(7)]
+    high = [sum(w * p[2][k] for w, p in parts) for k in range(7)]
+    return t_mids.pop(), _horner_form(low), _horner_form(high)
+
+
+def _horner_form(c):
+    """Coefficients ready for the hot path: cp, h and phi polynomials in Horner order."""
+    return (c[0], c[1], c[2], c[3], c[4],                       # cp
+            c[0], c[1] / 2, c[2] / 3, c[3] / 4, c[4] / 5, c[5],  # h
+            c[0], c[1], c[2] / 2, c[3] / 3, c[4] / 4, c[6])      # phi
+
+
+def _load(path: Path = DATA_FILE):
+    document = _read(path)
+    r0 = float(document["universal_gas_constant"])
+    species_data = document["species"]
+    species = {name: _species_polynomials(name, entry, r0) for name, entry in species_data.items()}
+    mu = {name: float(entry["molecular_mass"]) for name, entry in species_data.items()}
+
+    def known(name, where):
+        if name not in species:
+            raise ValueError(f"{path.name}: {where} names unknown species {name!r}")
+        return name
+
+    # Dry air (Table 5.5): mole fractions -> mass fractions (5.118)
+    moles = {known(n, "air.mole_fractions"): float(x)
+             for n, x in document["air"]["mole_fractions"].items()}
+    total = sum(moles.values())
+    air_mu = sum(x * mu[n] for n, x in moles.items()) / total
+    air_mass = {n: x / total * mu[n] / air_mu for n, x in moles.items()}
+
+    # Products of burning 1 kg of CH2: species mass change per kg of fuel
+    fuel = document["fuel"]
+    per_mole = {known(n, "fuel.products_per_mole"): float(v)
+                for n, v in fuel["products_per_mole"].items()}
+    fuel_mu = sum(v * mu[n] for n, v in per_mole.items())     # mass balance fixes mu(CH2)
+    burnt_mass = {n: v * mu[n] / fuel_mu for n, v in per_mole.items()}
+    oxidiser = [n for n, v in per_mole.items() if v < 0.0]
+    if len(oxidiser) != 1:
+        raise ValueError(f"{path.name}: fuel.products_per_mole must consume exactly one species")
+    far_stoichiometric = air_mass[oxidiser[0]] / -burnt_mass[oxidiser[0]]
+    unburnt = known(fuel["unburnt_species"], "fuel.unburnt_species")
+
+    def component(mass):
+        return _combine([(m, species[n]) for n, m in mass.items()])
+
+    return {
+        "r0": r0,
+        "species_mu": mu,
+        "air_mass_fractions": air_mass,
+        "burnt_mass_change": burnt_mass,
+        "unburnt_species": unburnt,
+        "air_mu": air_mu,
+        "fuel_mu": fuel_mu,
+        "far_stoichiometric": far_stoichiometric,
+        "reference_temperature": float(document["heating_value_reference_temperature"]),
+        "components": (component(air_mass), component(burnt_mass), component({unburnt: 1.0})),
+        "r_components": (sum(m * r0 / mu[n] for n, m in air_mass.items()),
+                         sum(m * r0 / mu[n] for n, m in burnt_mass.items()),
+                         r0 / mu[unburnt]),
+    }
+
+
+_DATA = _load()
+UNIVERSAL_GAS_CONSTANT = _DATA["r0"]                    # J/(kmol K), section 5.7.4
+AIR_MOLECULAR_MASS = _DATA["air_mu"]                    # kg/kmol, Table 5.5 (normalised)
+FUEL_MOLECULAR_MASS = _DATA["fuel_mu"]                  # kg/kmol of CH2
+FAR_STOICHIOMETRIC = _DATA["far_stoichiometric"]
+HEATING_VALUE_REFERENCE_TEMPERATURE = _DATA["reference_temperature"]
+_AIR, _BURNT, _UNBURNT = _DATA["components"]
+_R_AIR, _R_BURNT, _R_UNBURNT = _DATA["r_components"]
+_T_MID = _AIR[0]
+
+
+# --------------------------------------------------------------------------------------
+# Checks (cheap: every public function runs them, NaN and inf included)
+
+def _check_temperature(temperature: float) -> float:
+    if not 0.0 < temperature <= T_LIMIT:
+        raise ValueError(f"temperature must be in (0, {T_LIMIT:g}] K, got {temperature!r}")
+    return temperature
+
+
+def _weights(far: float) -> tuple[float, float]:
+    """(burnt, unburnt) fuel per kg of dry air."""
+    if not 0.0 <= far <= FAR_LIMIT:
+        raise ValueError(f"fuel/air ratio must be in [0, {FAR_LIMIT:g}], got {far!r}")
+    if far <= FAR_STOICHIOMETRIC:
+        return far, 0.0
+    return FAR_STOICHIOMETRIC, far - FAR_STOICHIOMETRIC
+
+
+# --------------------------------------------------------------------------------------
+# Per kg of dry air: H(T) = (1 + far) h(T), the sum over the three components
+
+def _cp_air_basis(t, burnt, unburnt):
+    """cp per kg of dry air (J/(kg K) times (1 + far)); t >= T_MIN."""
+    c = _AIR[1] if t < _T_MID else _AIR[2]
+    value = c[0] + t * (c[1] + t * (c[2] + t * (c[3] + t * c[4])))
+    if burnt:
+        c = _BURNT[1] if t < _T_MID else _BURNT[2]
+        value += burnt * (c[0] + t * (c[1] + t * (c[2] + t * (c[3] + t * c[4]))))
+        if unburnt:
+            c = _UNBURNT[1] if t < _T_MID else _UNBURNT[2]
+            value += unburnt * (c[0] + t * (c[1] + t * (c[2] + t * (c[3] + t * c[4]))))
+    return value
+
+
+def _h_cp_air_basis(t, burnt, unburnt):
+    """(H, cp) per kg of dry air at t >= T_MIN."""
+    c = _AIR[1] if t < _T_MID else _AIR[2]
+    cp_value = c[0] + t * (c[1] + t * (c[2] + t * (c[3] + t * c[4])))
+    h_value = t * (c[5] + t * (c[6] + t * (c[7] + t * (c[8] + t * c[9])))) + c[10]
+    if burnt:
+        c = _BURNT[1] if t < _T_MID else _BURNT[2]
+        cp_value += burnt * (c[0] + t * (c[1] + t * (c[2] + t * (c[3] + t * c[4]))))
+        h_value += burnt * (t * (c[5] + t * (c[6] + t * (c[7] + t * (c[8] + t * c[9])))) + c[10])
+        if unburnt:
+            c = _UNBURNT[1] if t < _T_MID else _UNBURNT[2]
+            cp_value += unburnt * (c[0] + t * (c[1] + t * (c[2] + t * (c[3] + t * c[4]))))
+            h_value += unburnt * (t * (c[5] + t * (c[6] + t * (c[7] + t * (c[8] + t * c[9]))))
+                                  + c[10])
+    return h_value, cp_value
+
+
+def _phi_cp_air_basis(t, burnt, unburnt):
+    """(phi, cp) per kg of dry air at t >= T_MIN."""
+    log_t = math.log(t)
+    c = _AIR[1] if t < _T_MID else _AIR[2]
+    cp_value = c[0] + t * (c[1] + t * (c[2] + t * (c[3] + t * c[4])))
+    phi_value = c[11] * log_t + t * (c[12] + t * (c[13] + t * (c[14] + t * c[15]))) + c[16]
+    if burnt:
+        c = _BURNT[1] if t < _T_MID else _BURNT[2]
+        cp_value += burnt * (c[0] + t * (c[1] + t * (c[2] + t * (c[3] + t * c[4]))))
+        phi_value += burnt * (c[11] * log_t + t * (c[12] + t * (c[13] + t * (c[14] + t * c[15])))
+                              + c[16])
+        if unburnt:
+            c = _UNBURNT[1] if t < _T_MID else _UNBURNT[2]
+            cp_value += unburnt * (c[0] + t * (c[1] + t * (c[2] + t * (c[3] + t * c[4]))))
+            phi_value += unburnt * (c[11] * log_t
+                                    + t * (c[12] + t * (c[13] + t * (c[14] + t * c[15]))) + c[16])
+    return phi_value, cp_value
+
+
+def _enthalpy_air_basis(t, burnt, unburnt):
+    """H per kg of dry air, constant cp below T_MIN (Eq. 5.112)."""
+    if t >= T_MIN:
+        return _h_cp_air_basis(t, burnt, unburnt)[0]
+    return _cp_air_basis(T_MIN, burnt, unburnt) * (t - T_MIN)
+
+
+# --------------------------------------------------------------------------------------
+# Public API
+
+def gas_constant(far: float) -> float:
+    """Specific gas constant R = R0/mu of the mixture, J/(kg K) (5.7, 5.119, 5.128)."""
+    burnt, unburnt = _weights(far)
+    return (_R_AIR + burnt * _R_BURNT + unburnt * _R_UNBURNT) / (1.0 + far)
+
+
+def mean_molecular_mass(far: float) -> float:
+    """Mean molecular mass mu of the mixture, kg/kmol (5.118, 5.128)."""
+    return UNIVERSAL_GAS_CONSTANT / gas_constant(far)
+
+
+def cp(temperature: float, far: float) -> float:
+    """Specific heat capacity at constant pressure, J/(kg K) (5.115-5.117)."""
+    t = _check_temperature(temperature)
+    burnt, unburnt = _weights(far)
+    return _cp_air_basis(t if t > T_MIN else T_MIN, burnt, unburnt) / (1.0 + far)
+
+
+def gamma(temperature: float, far: float) -> float:
+    """Adiabatic gas ratio cp/cv with cv = cp - R (5.16-5.17, 5.109)."""
+    t = _check_temperature(temperature)
+    burnt, unburnt = _weights(far)
+    cp_air = _cp_air_basis(t if t > T_MIN else T_MIN, burnt, unburnt)
+    return cp_air / (cp_air - (_R_AIR + burnt * _R_BURNT + unburnt * _R_UNBURNT))
+
+
+def enthalpy(temperature: float, far: float) -> float:
+    """Specific enthalpy from T_MIN, J/kg (5.112 with h(T_MIN) = 0; differences as 5.113)."""
+    t = _check_temperature(temperature)
+    burnt, unburnt = _weights(far)
+    return _enthalpy_air_basis(t, burnt, unburnt) / (1.0 + far)
+
+
+def entropy_function(temperature: float, far: float) -> float:
+    """phi(T) = integral of cp/T dT from T_MIN, J/(kg K); constant cp below T_MIN."""
+    t = _check_temperature(temperature)
+    burnt, unburnt = _weights(far)
+    if t >= T_MIN:
+        return _phi_cp_air_basis(t, burnt, unburnt)[0] / (1.0 + far)
+    return _cp_air_basis(T_MIN, burnt, unburnt) * math.log(t / T_MIN) / (1.0 + far)
+
+
+def temperature_from_enthalpy(h: float, far: float) -> float:
+    """Inverse of ``enthalpy``: T (K) with enthalpy(T, far) = h (Newton, to 1e-9 K)."""
+    burnt, unburnt = _weights(far)
+    if not math.isfinite(h):
+        raise ValueError(f"enthalpy must be finite, got {h!r}")
+    target = h * (1.0 + far)
+    if target < 0.0:
+        t = T_MIN + target / _cp_air_basis(T_MIN, burnt, unburnt)
+        return _check_temperature(t)
+    return _newton(_h_cp_air_basis, target, T_MIN + h / 1100.0, burnt, unburnt, "enthalpy", h)
+
+
+def temperature_from_entropy_function(phi: float, far: float) -> float:
+    """Inverse of ``entropy_function``: T (K) with entropy_function(T, far) = phi."""
+    burnt, unburnt = _weights(far)
+    if not math.isfinite(phi):
+        raise ValueError(f"entropy function must be finite, got {phi!r}")
+    return _temperature_from_phi(phi * (1.0 + far), burnt, unburnt, None)
+
+
+def isentropic_temperature(t1: float, pressure_ratio: float, far: float) -> float:
+    """T2 (K) of an isentropic process: phi(T2) - phi(T1) = R ln(P2/P1) (variable-cp 5.18-5.19)."""
+    return _polytropic(t1, pressure_ratio, 1.0, far)
+
+
+def polytropic_temperature(t1: float, pressure_ratio: float, efficiency: float,
+                           far: float) -> float:
+    """T2 (K) of a polytropic process of small-stage efficiency ``efficiency`` (5.21-5.23).
+
+    Compression (pressure_ratio > 1): phi(T2) - phi(T1) = R ln(PR) / eta; expansion
+    (pressure_ratio < 1): phi(T2) - phi(T1) = eta R ln(PR). With constant cp this is
+    T2/T1 = PR^((n-1)/n) with (n-1)/n = (gamma-1)/(gamma eta) or eta (gamma-1)/gamma.
+    """
+    if not 0.0 < efficiency <= 1.0:
+        raise ValueError(f"polytropic efficiency must be in (0, 1], got {efficiency!r}")
+    return _polytropic(t1, pressure_ratio, efficiency, far)
+
+
+def _polytropic(t1, pressure_ratio, efficiency, far):
+    t = _check_temperature(t1)
+    if not 0.0 < pressure_ratio < math.inf:
+        raise ValueError(f"pressure ratio must be positive and finite, got {pressure_ratio!r}")
+    burnt, unburnt = _weights(far)
+    r_air = _R_AIR + burnt * _R_BURNT + unburnt * _R_UNBURNT
+    log_pr = math.log(pressure_ratio)
+    d_phi = r_air * log_pr / efficiency if log_pr > 0.0 else r_air * log_pr * efficiency
+    if t >= T_MIN:
+        phi1, cp1 = _phi_cp_air_basis(t, burnt, unburnt)
+    else:
+        cp1 = _cp_air_basis(T_MIN, burnt, unburnt)
+        phi1 = cp1 * math.log(t / T_MIN)
+    guess = t * math.exp(d_phi / cp1)        # exact for constant cp
+    return _temperature_from_phi(phi1 + d_phi, burnt, unburnt, guess)
+
+
+def _temperature_from_phi(target, burnt, unburnt, guess):
+    if target < 0.0:
+        return _check_temperature(T_MIN * math.exp(target / _cp_air_basis(T_MIN, burnt, unburnt)))
+    if guess is None or guess < T_MIN:
+        guess = T_MIN * math.exp(target / _cp_air_basis(T_MIN, burnt, unburnt))
+
+    def function_and_slope(t, b, u):
+        phi_value, cp_value = _phi_cp_air_basis(t, b, u)
+        return phi_value, cp_value / t
+
+    return _newton(function_and_slope, target, guess, burnt, unburnt, "entropy function", target)
+
+
+def _newton(function_and_slope, target, t, burnt, unburnt, what, given):
+    """Root of function(t) = target for t >= T_MIN; monotonic function, slope > 0."""
+    t = min(max(t, T_MIN), T_LIMIT)
+    for _ in range(_NEWTON_ITERATIONS):
+        value, slope = function_and_slope(t, burnt, unburnt)
+        step = (value - target) / slope
+        t_new = t - step
+        if t_new < T_MIN:
+            t_new = 0.5 * (t + T_MIN)
+        elif t_new > T_LIMIT:
+            t_new = 0.5 * (t + T_LIMIT)
+        if abs(t_new - t) < _NEWTON_TOLERANCE:
+            return t_new
+        t = t_new
+    raise ValueError(f"no temperature up to {T_LIMIT:g} K has {what} {given!r}")
+
+
+# --------------------------------------------------------------------------------------
+# Combustion (5.65, 5.92) and dissociation (5.124)
+
+def combustor_exit_enthalpy(h_in: float, far_in: float, far_out: float, efficiency: float,
+                            heating_value: float) -> float:
+    """Exit specific enthalpy (J/kg, datum of ``enthalpy``) of a combustor, Eq. 5.65 / 5.92.
+
+    Gas of fuel/air ratio ``far_in`` and enthalpy ``h_in`` receives fuel until the ratio is
+    ``far_out`` (both per kg of dry air, so fuel flow = (far_out - far_in) x dry-air flow
+    = (far_out - far_in) W_in / (1 + far_in)). Balance per kg of dry air:
+
+        (1 + far_out) h_out = (1 + far_in) h_in + eta Q dfar + dfar_b H_b(T_ref) + dfar_u H_u(T_ref)
+
+    i.e. the book's (W1 + Wf) h02 = W1 h01 + eta Wf hf plus the enthalpy (from T_MIN) that
+    the change of composition carries at the temperature T_ref = 298.15 K at which the
+    heating value Q is stated (dfar_b fuel burnt, H_b its products' enthalpy per kg fuel;
+    dfar_u fuel beyond stoichiometric, carried unburnt, releasing nothing). The fuel enters
+    at T_ref. Without that term h would depend on the datum T_MIN (about 0.4 % of Q).
+    """
+    if not 0.0 < efficiency <= 1.0:
+        raise ValueError(f"combustion efficiency must be in (0, 1], got {efficiency!r}")
+    if not 0.0 <= heating_value < math.inf:
+        raise ValueError(f"fuel heating value must be >= 0 and finite, got {heating_value!r}")
+    if not math.isfinite(h_in):
+        raise ValueError(f"inlet enthalpy must be finite, got {h_in!r}")
+    burnt_in, unburnt_in = _weights(far_in)
+    burnt_out, unburnt_out = _weights(far_out)
+    d_burnt = burnt_out - burnt_in
+    d_unburnt = unburnt_out - unburnt_in
+    if d_burnt < 0.0 or d_unburnt < 0.0:
+        raise ValueError(f"combustor: far_out ({far_out!r}) must not be below far_in ({far_in!r})")
+    t_ref = HEATING_VALUE_REFERENCE_TEMPERATURE
+    formation = (d_burnt * _h_cp_air_basis(t_ref, 1.0, 0.0)[0]
+                 - d_burnt * _h_cp_air_basis(t_ref, 0.0, 0.0)[0]
+                 + d_unburnt * (_h_cp_air_basis(t_ref, 1.0, 1.0)[0]
+                                - _h_cp_air_basis(t_ref, 1.0, 0.0)[0]))
+    return ((1.0 + far_in) * h_in + efficiency * heating_value * d_burnt + formation) \
+        / (1.0 + far_out)
+
+
+def combustion_temperature(t_in: float, far_added: float, efficiency: float,
+                           heating_value: float, far_in: float = 0.0) -> float:
+    """Exit temperature (K) when fuel far_added per kg of dry air burns in gas at t_in."""
+    h_out = combustor_exit_enthalpy(enthalpy(t_in, far_in), far_in, far_in + far_added,
+                                    efficiency, heating_value)
+    return temperature_from_enthalpy(h_out, far_in + far_added)
+
+
+def combustion_far(t_in: float, t_out: float, efficiency: float, heating_value: float,
+                   far_in: float = 0.0) -> float:
+    """Fuel added per kg of dry air that heats gas (ratio far_in) from t_in to t_out.
+
+    Solves ``combustor_exit_enthalpy`` for far_out (linear per kg of dry air on the lean
+    side) and returns far_out - far_in. Raises ValueError if t_out < t_in or t_out is
+    beyond what the oxygen left can give (stoichiometric limit).
+    """
+    _check_temperature(t_out)
+    if not 0.0 < efficiency <= 1.0:
+        raise ValueError(f"combustion efficiency must be in (0, 1], got {efficiency!r}")
+    if not 0.0 < heating_value < math.inf:
+        raise ValueError(f"fuel heating value must be > 0 and finite, got {heating_value!r}")
+    burnt_in, unburnt_in = _weights(far_in)
+    if t_out < t_in:
+        raise ValueError(f"combustor exit temperature {t_out!r} K is below inlet {t_in!r} K")
+    # Per kg of dry air: H(t_out, far_in) + d (H_b(t_out) - H_b(T_ref) - eta Q) = H(t_in, far_in)
+    t_ref = HEATING_VALUE_REFERENCE_TEMPERATURE
+    rise = (_enthalpy_air_basis(t_out, burnt_in, unburnt_in)
+            - _enthalpy_air_basis(t_in, burnt_in, unburnt_in))
+    per_fuel = (efficiency * heating_value
+                - (_enthalpy_air_basis(t_out, 1.0, 0.0) - _enthalpy_air_basis(t_out, 0.0, 0.0))
+                + (_enthalpy_air_basis(t_ref, 1.0, 0.0) - _enthalpy_air_basis(t_ref, 0.0, 0.0)))
+    added = rise / per_fuel if per_fuel > 0.0 else math.inf
+    if unburnt_in > 0.0 or far_in + added > FAR_STOICHIOMETRIC:
+        if rise == 0.0:
+            return 0.0
+        raise ValueError(f"combustor exit temperature {t_out!r} K needs more fuel than the "
+                         f"oxygen can burn (stoichiometric fuel/air ratio {FAR_STOICHIOMETRIC:.5f})")
+    return added
+
+
+def dissociation_boundary(pressure: float) -> float:
+    """Pelton's boundary temperature (K), Eq. 5.124: 1667 + 101 log10(P / 1 bar)."""
+    if not 0.0 < pressure < math.inf:
+        raise ValueError(f"pressure must be positive and finite, got {pressure!r}")
+    return 1667.0 + 101.0 * math.log10(pressure / PELTON_PRESSURE)
+
+
+def dissociation_warning(temperature: float, pressure: float) -> bool:
+    """True when (T, P) is beyond Pelton's boundary, where dissociation is not negligible (5.124)."""
+    return _check_temperature(temperature) >= dissociation_boundary(pressure)
+
+
+def mass_fractions(far: float) -> dict[str, float]:
+    """Species mass fractions of the mixture (for tests and reports, not the hot path)."""
+    burnt, unburnt = _weights(far)
+    fractions = dict.fromkeys(_DATA["species_mu"], 0.0)
+    for name, mass in _DATA["air_mass_fractions"].items():
+        fractions[name] += mass
+    for name, mass in _DATA["burnt_mass_change"].items():
+        fractions[name] += burnt * mass
+    fractions[_DATA["unburnt_species"]] += unburnt
+    return {name: mass / (1.0 + far) for name, mass in fractions.items() if mass != 0.0}
+
+
+def mole_fractions(far: float) -> dict[str, float]:
+    """Species mole fractions of the mixture (5.118)."""
+    moles = {n: y / _DATA["species_mu"][n] for n, y in mass_fractions(far).items()}
+    total = sum(moles.values())
+    return {n: m / total for n, m in moles.items()}
