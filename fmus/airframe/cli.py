@@ -26,7 +26,7 @@ def register(subparsers) -> None:
             ("stability", _stability, "neutral point, manoeuvre point, margins (4.53-4.59)"),
             ("drag-curve", _drag_curve, "trim drag curve, V_md, V_mr, optimal CG (4.63-4.85)"),
             ("performance", _performance, "SAR, endurance, range (4.86-4.108)"),
-            ("modes", _modes, "linearised modes and the book's approximations (4.124-4.133)")):
+            ("modes", _modes, "linearised modes and the book's approximations (4.120-4.133)")):
         command = commands.add_parser(name, help=text, description=text)
         _common_options(command)
         command.set_defaults(run=handler)
@@ -204,12 +204,15 @@ def _modes(args) -> int:
                 [(name, e.real, e.imag, w, z, p, t) for name, e, w, z, p, t in mode_table(modes)],
                 ("", ".5f", ".5f", ".4f", ".4f", ".2f", ".2f"))
     a = approximations(model, solution)
-    print("\n  book approximations:")
-    print(f"  short period (4.124): omega_n {a.short_period_frequency:.4f} rad/s, "
-          f"damping {a.short_period_damping:.4f}")
-    print(f"  phugoid (4.129):      omega_n {a.phugoid_frequency:.4f} rad/s, "
-          f"damping {a.phugoid_damping:.4f}, period {2 * math.pi / a.phugoid_frequency:.1f} s")
-    print(f"  roll subsidence (4.132): time constant {a.roll_time_constant:.3f} s")
+    print("\n  approximations:")
+    print(f"  short period, book (4.129, no L_alpha): omega_n {a.short_period_frequency_book:.4f}"
+          f" rad/s, damping {a.short_period_damping_book:.4f}")
+    print(f"  short period, two-state with L_alpha (not the book's): omega_n "
+          f"{a.short_period_frequency:.4f} rad/s, damping {a.short_period_damping:.4f}")
+    print(f"  phugoid (4.132): omega_n {a.phugoid_frequency:.4f} rad/s, damping "
+          f"D_V/(sqrt(2) L_V) {a.phugoid_damping:.4f}, period "
+          f"{2 * math.pi / a.phugoid_frequency:.1f} s")
+    print(f"  roll subsidence (4.124): time constant {a.roll_time_constant:.3f} s")
     speeds = [args.airspeed * f for f in (0.7, 0.8, 0.9, 1.0)]
     mach = args.airspeed / atmosphere(args.altitude)[3]
     altitudes = [1000.0, 4000.0, 7000.0, 9000.0, 11000.0]

@@ -126,3 +126,25 @@ def test_margins_are_plausible_for_a_transport():
     assert margins.manoeuvre_margin > margins.static_margin
     # h_M - h_N = rho S_T a_T l_T^2 / (2 m c) within the dropped denominator term
     assert margins.manoeuvre_point == pytest.approx(margins.manoeuvre_point_book, abs=1e-3)
+
+
+def test_manoeuvre_point_by_hand_to_well_below_its_pitch_rate_term():
+    """h_M - h_N = rho S_T a_T l_T^2 / (2 c (m - rho S_T a_T l_T / 2)) with the data's numbers.
+
+    The pitch-rate term is about 0.016 of the MAC; the tolerance 1e-9 is far below it, so
+    a wrong or missing term (or the book's form without the denominator) fails.
+    """
+    from ambiance import Atmosphere
+    model = default_model()
+    rho = float(Atmosphere(11000.0).density[0])  # geometric 11 000 m (independent ISA)
+    margins = stability.margins(model, 11000.0)
+    arm = model.x_cg - (-19.33)                  # l_T from the CG to the tail's centre
+    term = rho * 40.0 * 3.5 * arm ** 2 / (2 * 5.31 * (model.mass - rho * 40.0 * 3.5 * arm / 2))
+    book = rho * 40.0 * 3.5 * arm ** 2 / (2 * 5.31 * model.mass)
+    assert term > 0.01
+    # the two ISAs agree to 2e-6 relative: the term to about 1e-6 of itself, 2e-8 absolute
+    assert margins.manoeuvre_point - margins.neutral_point == pytest.approx(term, abs=5e-8)
+    assert margins.manoeuvre_point_book - margins.neutral_point == pytest.approx(book, abs=5e-8)
+    assert margins.cg == pytest.approx(-model.x_cg / 5.31, rel=1e-15)
+    assert margins.static_margin == pytest.approx(margins.neutral_point - margins.cg, rel=1e-15)
+    assert margins.manoeuvre_margin == pytest.approx(margins.manoeuvre_point - margins.cg, rel=1e-15)

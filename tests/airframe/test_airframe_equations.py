@@ -12,7 +12,7 @@ from airframe_setup import CRUISE_ALTITUDE, CRUISE_SPEED, default_model
 from fmus.airframe.equations_of_motion import euler_from_quaternion, quaternion_from_euler
 from fmus.common.integration import rk4
 from fmus.airframe.trim import trim
-from fmus.common.isa import atmosphere
+from fmus.common.isa import G0, atmosphere
 
 
 def test_angular_accelerations_are_the_inverse_tensor_times_the_moments():
@@ -80,3 +80,102 @@ def test_4dof_and_6dof_fly_the_same_elevator_response_wings_level():
     assert s6[-1] == pytest.approx(s4[-1], abs=1e-5)        # altitude
     assert s6[10] == pytest.approx(s4[7], abs=1e-4)         # distance north
     assert abs(s4[-1] - CRUISE_ALTITUDE) > 1.0               # the pulse did move the aircraft
+
+
+# ---------------------------------------------------------------------------------------
+# independent references: Newton-Euler in body axes with numpy, attitude with scipy
+from scipy.spatial.transform import Rotation  # noqa: E402
+
+from fmus.airframe.equations_of_motion import euler_from_wind  # noqa: E402
+
+ROLL, PITCH, YAW = 0.3, 0.08, 0.4
+
+
+def _scipy_quaternion(rotation, near):
+    """scipy's (x, y, z, w) as (e0, e1, e2, e3), on the same hemisphere as ``near``."""
+    x, y, z, w = rotation.as_quat()
+    e = np.array([w, x, y, z])
+    return e if np.dot(e, near) >= 0 else -e
+
+
+def test_6dof_derivatives_are_newton_euler_in_body_axes_at_non_zero_rates():
+    """Every 6-DOF derivative against its textbook form evaluated here with numpy/scipy.
+
+    Sideslip, all three rates and unequal thrusts are non-zero, so the gyroscopic term
+    omega x J omega (sign included), the sideslip drag in the side force and the thrust
+    yawing moment all show: J omega_dot = M - omega x J omega, m (V_dot + omega x V) = F +
+    m g, e_dot the rate of the body-from-NED quaternion (finite-differenced from scipy's
+    rotation composition), position rate = C_nb V.
+    """
+    model = default_model()
+    trim(model, 6, CRUISE_ALTITUDE, CRUISE_SPEED)
+    model.adjust_controls(xi=0.02, zeta=-0.01, thrust_1=model.thrust_1 * 1.2)
+    body_to_ned = Rotation.from_euler("ZYX", [YAW, PITCH, ROLL])
+    e = np.array(quaternion_from_euler(ROLL, PITCH, YAW))
+    velocity = np.array([225.0, 6.0, 14.0])
+    omega = np.array([0.05, -0.03, 0.04])
+    state = [*velocity, *omega, *e, 100.0, -50.0, 10500.0]
+    d, extra = model.derivatives_6dof(state, detail=True)
+
+    speed = np.linalg.norm(velocity)
+    v_hat = velocity / speed
+    alpha, beta = math.atan2(velocity[2], velocity[0]), math.asin(velocity[1] / speed)
+    _, _, rho, sound = atmosphere(10500.0)
+    # alpha_dot from the derivatives themselves (the model solves it implicitly)
+    u, _, w = velocity
+    alpha_dot = (u * d[2] - w * d[0]) / (u * u + w * w)
+    lift, drag, side, l, m, n, _ = model.aero.forces(alpha, beta, speed, 0.5 * rho * speed ** 2,
+                                                     speed / sound, *omega, alpha_dot)
+    lift_dir = np.cross([0.0, 1.0, 0.0], v_hat)          # normal to V and to body y
+    lift_dir /= np.linalg.norm(lift_dir)
+    mp = model.mass_properties
+    cg = np.array([mp.x, mp.y, mp.z])
+    engines = [(np.array(position), thrust) for position, thrust in
+               zip(model.engines, (model.thrust_1, model.thrust_2))]
+    force = lift * lift_dir - drag * v_hat + side * np.array([0.0, 1.0, 0.0])
+    moment = np.array([l, m, n])
+    for position, thrust in engines:
+        force += [thrust, 0.0, 0.0]
+        moment += np.cross(position - cg, [thrust, 0.0, 0.0])
+    gravity = body_to_ned.inv().apply([0.0, 0.0, G0])
+    expected_v_dot = force / mp.mass + gravity - np.cross(omega, velocity)
+    tensor = np.array(mp.tensor())
+    expected_omega_dot = np.linalg.solve(tensor, moment - np.cross(omega, tensor @ omega))
+
+    assert np.array(extra["accel"]) == pytest.approx(force / mp.mass, rel=1e-12)
+    assert np.array(d[0:3]) == pytest.approx(expected_v_dot, rel=1e-10, abs=1e-12)
+    assert np.array(d[3:6]) == pytest.approx(expected_omega_dot, rel=1e-10, abs=1e-15)
+    gyroscopic = np.linalg.solve(tensor, np.cross(omega, tensor @ omega))
+    assert np.all(np.abs(gyroscopic) > 1e4 * 1e-10 * np.abs(expected_omega_dot))  # it shows
+    assert drag * abs(v_hat[1]) > 1e3 * 1e-10 * abs(force[1])                      # so does D sin(beta)
+
+    dt = 1e-5
+    plus = _scipy_quaternion(body_to_ned * Rotation.from_rotvec(omega * dt), e)
+    minus = _scipy_quaternion(body_to_ned * Rotation.from_rotvec(-omega * dt), e)
+    # central difference: error ~ dt^2 |omega|^3 ~ 1e-14
+    assert np.array(d[6:10]) == pytest.approx((plus - minus) / (2 * dt), abs=1e-10)
+    ned_rate = body_to_ned.apply(velocity)
+    assert d[10:12] == pytest.approx(ned_rate[:2], rel=1e-12)
+    assert d[12] == pytest.approx(-ned_rate[2], rel=1e-12)
+
+
+@pytest.mark.parametrize("angles", [(ROLL, PITCH, YAW), (-1.0, 0.7, -3.0), (2.5, -1.2, 1.0),
+                                    (0.0, 0.0, 0.0)])
+def test_quaternion_and_euler_conversions_match_scipy(angles):
+    roll, pitch, yaw = angles
+    reference = Rotation.from_euler("ZYX", [yaw, pitch, roll])       # body -> NED
+    e = np.array(quaternion_from_euler(roll, pitch, yaw))
+    assert e == pytest.approx(_scipy_quaternion(reference, e), abs=1e-15)
+    random = Rotation.from_rotvec(np.array(angles) * [0.7, -0.4, 1.3])
+    q = _scipy_quaternion(random, [1, 0, 0, 0])
+    yaw_r, pitch_r, roll_r = random.as_euler("ZYX")
+    assert euler_from_quaternion(*q) == pytest.approx((roll_r, pitch_r, yaw_r), abs=1e-12)
+
+
+def test_wind_angles_give_the_body_attitude_of_scipy_rotations():
+    # body -> NED = R_z(chi) R_y(gamma) R_x(mu) R_y(alpha): the wind frame, then alpha
+    for chi, gamma, mu, alpha in ((0.4, 0.1, 0.5, 0.06), (-2.0, -0.2, -0.8, 0.1),
+                                  (3.0, 0.05, 0.0, -0.03)):
+        rotation = Rotation.from_euler("ZYX", [chi, gamma, mu]) * Rotation.from_euler("Y", alpha)
+        yaw, pitch, roll = rotation.as_euler("ZYX")
+        assert euler_from_wind(chi, gamma, mu, alpha) == pytest.approx((roll, pitch, yaw), abs=1e-12)

@@ -48,15 +48,65 @@ def test_the_expected_modes_exist_and_are_plausible_for_a_transport():
 def test_book_approximations_are_close_to_the_eigenvalues():
     model, solution, four = modes_of(4)
     approx = approximations(model, solution)
-    # 4.124 neglects the speed and flight-path coupling: a few percent at cruise
+    # the two-state short period (L_alpha kept) neglects the speed and flight-path
+    # coupling: a few percent at cruise
     assert approx.short_period_frequency == pytest.approx(four["short period"].natural_frequency, rel=0.02)
     assert approx.short_period_damping == pytest.approx(four["short period"].damping_ratio, rel=0.05)
-    # 4.129 Lanchester: omega = sqrt(2) g / V by hand; the eigenvalue differs by the
+    # 4.132 Lanchester: omega = sqrt(2) g / V by hand; the eigenvalue differs by the
     # density-gradient (height) and compressibility effects, here 5 percent
     assert approx.phugoid_frequency == pytest.approx(math.sqrt(2) * G0 / CRUISE_SPEED, rel=1e-12)
     assert approx.phugoid_frequency == pytest.approx(four["phugoid"].natural_frequency, rel=0.1)
-    # 4.132 is exact for the 4-DOF roll equation p_dot = L_p p / I_x
+    # 4.124 is exact for the 4-DOF roll equation p_dot = L_p p / I_x
     assert approx.roll_time_constant == pytest.approx(four["roll subsidence"].time_constant, rel=1e-6)
+
+
+def _speed_derivatives(model, solution, altitude, speed, dv=0.1):
+    """L_V, D_V at constant alpha by central differences of the aerodynamics (step 0.1 m/s,
+    not the code's 1e-3 m/s: truncation about 5e-6 relative with the wave drag's
+    (M - M_crit)^4 curvature at cruise, 1e-7 below the drag rise)."""
+    from fmus.common.isa import atmosphere
+    _, _, rho, sound = atmosphere(altitude)
+
+    def lift_drag(v):
+        f = model.aero.forces(solution.alpha, 0.0, v, 0.5 * rho * v * v, v / sound, 0, 0, 0, 0)
+        return np.array(f[:2])
+
+    return (lift_drag(speed + dv) - lift_drag(speed - dv)) / (2 * dv)
+
+
+@pytest.mark.parametrize("altitude, speed", [(CRUISE_ALTITUDE, CRUISE_SPEED), (3000.0, 140.0)])
+def test_phugoid_damping_is_4_132_and_the_book_short_period_drops_l_alpha(altitude, speed):
+    model, solution, four = modes_of(4, altitude, speed)
+    approx = approximations(model, solution)
+    lift_v, drag_v = _speed_derivatives(model, solution, altitude, speed)
+    # 4.132: zeta = D_V / (sqrt(2) L_V)
+    assert approx.phugoid_damping == pytest.approx(drag_v / (math.sqrt(2) * lift_v), rel=1e-4)
+    # 4.129 by hand from M_alpha, M_q of a central difference of the pitching moment
+    from fmus.common.isa import atmosphere
+    _, _, rho, sound = atmosphere(altitude)
+    qbar = 0.5 * rho * speed * speed
+
+    def moment(alpha=solution.alpha, q=0.0):
+        return model.aero.forces(alpha, 0.0, speed, qbar, speed / sound, 0, q, 0, 0)[4]
+
+    m_alpha = (moment(alpha=solution.alpha + 1e-4) - moment(alpha=solution.alpha - 1e-4)) / 2e-4
+    m_q = (moment(q=1e-4) - moment(q=-1e-4)) / 2e-4   # linear in q: exact up to rounding
+    assert approx.short_period_frequency_book == pytest.approx(math.sqrt(-m_alpha / model.iyy), rel=1e-6)
+    assert approx.short_period_damping_book == pytest.approx(
+        -m_q / (2 * math.sqrt(-m_alpha * model.iyy)), rel=1e-6)
+    # leaving L_alpha (and M_alpha_dot) out underestimates the damping by half or more
+    assert approx.short_period_damping_book < 0.6 * four["short period"].damping_ratio
+
+
+def test_phugoid_damping_below_the_drag_rise_is_lanchester_one_over_sqrt2_l_over_d():
+    # at Mach 0.42 there is no wave drag, so D_V / L_V = D / L (both ~ V^2 at fixed alpha)
+    # up to the lift-slope change with Mach; 4.132 then reads 1 / (sqrt(2) L / D)
+    model, solution, _ = modes_of(4, 3000.0, 140.0)
+    approx = approximations(model, solution)
+    weight = model.mass * G0
+    lift_to_drag = (weight - solution.thrust * math.sin(solution.alpha)) / (
+        solution.thrust * math.cos(solution.alpha))
+    assert approx.phugoid_damping == pytest.approx(1 / (math.sqrt(2) * lift_to_drag), rel=0.05)
 
 
 def test_variation_with_speed_follows_4_133():

@@ -12,12 +12,17 @@ Altitude is kept in the longitudinal set: at 11 km the density gradient changes 
 phugoid by a few percent, and the simulated response includes it; its real root is the
 "height mode".
 
-Approximations shown beside the eigenvalues (Diston Vol. 2):
+Approximations shown beside the eigenvalues (Diston Vol. 2, 4.120-4.133):
 
-* short period (4.124): omega^2 = -M_alpha / I_y - (M_q / I_y)(Z / (m V)),
+* roll subsidence (4.124): tau_R = -I_x / L_p (K_p in the book)
+* short period, the book's form (4.129), which leaves the lift derivative L_alpha out:
+  omega = sqrt(-M_alpha / I_y), zeta = -M_q / (2 sqrt(-M_alpha I_y))
+* short period, two-state form with L_alpha kept (a standard refinement, not the book's):
+  omega^2 = -M_alpha / I_y - (M_q / I_y)(Z / (m V)),
   2 zeta omega = Z / (m V) - (M_q + M_alpha_dot) / I_y, with Z = d(L + T sin(alpha))/d(alpha)
-* phugoid (4.129, Lanchester): omega = sqrt(2) g / V, zeta = 1 / (sqrt(2) L/D)
-* roll subsidence (4.132): tau_R = -I_x / L_p
+* phugoid (4.132): omega = sqrt(2) g / V, zeta = D_V / (sqrt(2) L_V), D_V and L_V the
+  speed derivatives of drag and lift at constant alpha (with compressibility included;
+  for an incompressible polar D_V / L_V = D / L and zeta = 1 / (sqrt(2) L/D))
 """
 
 from __future__ import annotations
@@ -148,15 +153,18 @@ def identify_modes(matrices: dict[str, np.ndarray], dof: int) -> list[Mode]:
 # ---------------------------------------------------------------------- approximations
 @dataclass(frozen=True)
 class Approximations:
-    short_period_frequency: float   #: rad/s (4.124)
+    short_period_frequency: float   #: rad/s, two-state form with L_alpha (not the book's)
     short_period_damping: float
-    phugoid_frequency: float        #: rad/s (4.129)
-    phugoid_damping: float
-    roll_time_constant: float       #: s (4.132)
+    phugoid_frequency: float        #: rad/s (4.132)
+    phugoid_damping: float          #: D_V / (sqrt(2) L_V) (4.132)
+    roll_time_constant: float       #: s (4.124)
+    short_period_frequency_book: float = math.nan   #: rad/s, sqrt(-M_alpha / I_y) (4.129)
+    short_period_damping_book: float = math.nan     #: -M_q / (2 sqrt(-M_alpha I_y)) (4.129)
 
 
 def dimensional_derivatives(model: FlightModel, trim: Trim) -> dict[str, float]:
-    """Z = d(L + T sin a)/da, M_alpha, M_q, M_alpha_dot, L_p (N, N.m per rad or rad/s).
+    """Z = d(L + T sin a)/da, M_alpha, M_q, M_alpha_dot, L_p (N, N.m per rad or rad/s),
+    and the speed derivatives L_V, D_V (N per m/s) at constant alpha.
 
     The model must hold the trim's controls (``trim`` leaves them set).
     """
@@ -168,12 +176,12 @@ def dimensional_derivatives(model: FlightModel, trim: Trim) -> dict[str, float]:
     qbar = 0.5 * rho * speed * speed
     aero = model.aero
 
-    def forces(alpha=alpha, q=0.0, alpha_dot=0.0, p=0.0):
+    def forces(alpha=alpha, q=0.0, alpha_dot=0.0, p=0.0, speed=speed):
+        qbar = 0.5 * rho * speed * speed
         return aero.forces(alpha, 0.0, speed, qbar, speed / sound, p, q, 0.0, alpha_dot)
 
-    def d(index, **kw):
+    def d(index, step=1e-6, **kw):
         (name, value), = kw.items()
-        step = 1e-6
         up = forces(**{name: value + step})[index]
         down = forces(**{name: value - step})[index]
         return (up - down) / (2.0 * step)
@@ -181,20 +189,27 @@ def dimensional_derivatives(model: FlightModel, trim: Trim) -> dict[str, float]:
     thrust = model.thrust
     return {"Z_alpha": d(0, alpha=alpha) + thrust * math.cos(alpha),
             "M_alpha": d(4, alpha=alpha), "M_q": d(4, q=0.0), "M_alpha_dot": d(4, alpha_dot=0.0),
-            "L_p": d(3, p=0.0), "speed": speed, "lift": forces()[0], "drag": forces()[1]}
+            "L_p": d(3, p=0.0), "speed": speed, "lift": forces()[0], "drag": forces()[1],
+            "L_V": d(0, 1e-3, speed=speed), "D_V": d(1, 1e-3, speed=speed)}
 
 
 def approximations(model: FlightModel, trim: Trim) -> Approximations:
-    """The book's short-period, phugoid and roll-subsidence approximations at a trim."""
+    """The book's short-period (4.129), phugoid (4.132) and roll (4.124) approximations.
+
+    Also the two-state short period with L_alpha kept, which the book's form drops.
+    """
     dd = dimensional_derivatives(model, trim)
     m, iy, ix, speed = model.mass, model.iyy, model.ixx, dd["speed"]
     z = dd["Z_alpha"] / (m * speed)
     omega2 = -dd["M_alpha"] / iy - dd["M_q"] / iy * z
-    omega = math.sqrt(omega2) if omega2 > 0.0 else float("nan")
+    omega = math.sqrt(omega2) if omega2 > 0.0 else math.nan
     two_zeta_omega = z - (dd["M_q"] + dd["M_alpha_dot"]) / iy
-    lift_over_drag = (dd["lift"] + model.thrust * math.sin(trim.alpha)) / dd["drag"]
+    stiffness = -dd["M_alpha"]
+    omega_book = math.sqrt(stiffness / iy) if stiffness > 0.0 else math.nan
+    zeta_book = -dd["M_q"] / (2.0 * math.sqrt(stiffness * iy)) if stiffness > 0.0 else math.nan
     return Approximations(omega, two_zeta_omega / (2.0 * omega), math.sqrt(2.0) * G0 / speed,
-                          1.0 / (math.sqrt(2.0) * lift_over_drag), -ix / dd["L_p"])
+                          dd["D_V"] / (math.sqrt(2.0) * dd["L_V"]), -ix / dd["L_p"],
+                          omega_book, zeta_book)
 
 
 def mode_table(modes: list[Mode]) -> list[tuple]:
