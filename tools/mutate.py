@@ -31,6 +31,9 @@ REPO = Path(__file__).resolve().parent.parent
 TARGETS = Path(__file__).resolve().parent / "mutation.toml"
 IGNORED = (".git", ".venv", "venv", "mutants", "results", "__pycache__", ".pytest_cache",
            ".hypothesis", "*.egg-info", "*.fmu")
+#: mutation types left out unless a target sets ``disable``: changed error-message texts
+#: (the tests match the messages' key words, not every letter) are noise, not physics
+DISABLED = ("string",)
 DETECTED = {"killed", "timeout", "segfault", "caught by type check"}
 
 
@@ -56,7 +59,7 @@ def files_to_mutate(target: dict, root: Path = REPO) -> list[str]:
     return sorted(found)
 
 
-def mutmut_section(files: list[str], tests: list[str]) -> str:
+def mutmut_section(files: list[str], tests: list[str], disable=DISABLED) -> str:
     """The ``[tool.mutmut]`` table: top-level packages copied, the given files mutated."""
     packages = sorted({f.split("/")[0] for f in files})
     return "\n".join([
@@ -64,6 +67,7 @@ def mutmut_section(files: list[str], tests: list[str]) -> str:
         f"source_paths = {json.dumps(packages)}",
         f"only_mutate = {json.dumps(files)}",
         f"pytest_add_cli_args_test_selection = {json.dumps(tests)}",
+        f"disable_mutation_types = {json.dumps(list(disable))}",
         'pytest_add_cli_args = ["-p", "no:cacheprovider", "-q"]',
         "",
     ])
@@ -79,7 +83,8 @@ def prepare_copy(name: str, target: dict, keep: Path | None) -> Path:
     pyproject = copy / "pyproject.toml"
     text = re.sub(r"(?ms)^\[tool\.mutmut\].*?(?=^\[|\Z)", "", pyproject.read_text())
     pyproject.write_text(text.rstrip() + "\n\n"
-                         + mutmut_section(files_to_mutate(target, copy), target["tests"]))
+                         + mutmut_section(files_to_mutate(target, copy), target["tests"],
+                                        target.get("disable", DISABLED)))
     return copy
 
 
