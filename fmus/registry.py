@@ -5,9 +5,11 @@ A new unit is added here once its package exists (see README, "Adding a unit").
 
 UNITS: dict[str, str] = {
     "Airframe": "fmus.airframe.fmu:AirframeSlave",
+    "FlightControl": "fmus.flight_control.fmu:FlightControlSlave",
 }
 
 #: modules with a ``register(subparsers)`` adding a unit's ``aerofmu <unit> ...`` analyses
 ANALYSIS_COMMANDS: tuple[str, ...] = (
     "fmus.airframe.cli",
+    "fmus.flight_control.cli",
 )

@@ -1,0 +1,1 @@
+"""FlightControl unit: autopilot and autothrottle designed on the airframe's linear model."""

@@ -1,0 +1,205 @@
+"""The autopilot and autothrottle control law: plain floats, no FMI.
+
+Loops (gains from :mod:`.design`, signs as written here; every deflection is an increment
+about the airframe's trim, positive tail angle nose down, positive aileron roll right,
+positive rudder nose left):
+
+* altitude and vertical speed: ``vs_c = clip(k_h (h_t - h), +-vs_max)``, ``vs = V sin(gamma)``,
+  ``theta_c = theta_0 + k_vs (vs_c - vs) + k_vs_i z_vs`` (clipped to ``theta_0 +- pitch_limit``),
+  ``tail = k_theta (theta - theta_c) + k_q q``;
+* autothrottle: ``thrust = k_v (V_t - V) + k_v_i z_v`` about the trim thrust, shared equally by
+  the engines and converted to throttle by the engines' thrust per unit throttle;
+* heading and wing leveller: ``phi_c = clip(k_psi wrap(psi_t - psi), +-bank_limit)``, or
+  ``atan(V omega_c / g)`` for a commanded turn rate, or 0 (wing leveller alone);
+  ``aileron = k_phi (phi_c - phi) - k_p p``;
+* yaw damper and turn coordinator: ``rudder = k_r (r - g sin(phi) cos(theta) / V) + k_beta beta``.
+
+Integrators (``z_vs``, ``z_v``) advance over each communication step and stop while
+their loop's output is saturated in the direction the error pushes it (conditional
+integration: anti-windup). Outputs are limited in magnitude and, between communication
+points, in rate. At engagement every error is zero at a trimmed start (targets at the
+initial condition), so the outputs start at zero deflection and the trim throttle.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+G0 = 9.80665
+
+
+def clip(value: float, low: float, high: float) -> float:
+    return low if value < low else high if value > high else value
+
+
+def wrap(angle: float) -> float:
+    """The angle in -pi .. pi."""
+    return math.remainder(angle, 2.0 * math.pi)
+
+
+@dataclass
+class Measurements:
+    altitude: float
+    airspeed: float
+    roll: float
+    pitch: float
+    yaw: float
+    p: float
+    q: float
+    r: float
+    flight_path_angle: float
+    beta: float
+
+
+@dataclass
+class Commands:
+    """What the pilot or a scenario sets on top of the parameters."""
+
+    altitude_offset: float = 0.0
+    airspeed_offset: float = 0.0
+    heading_offset: float = 0.0
+    turn_rate: float = 0.0
+    elevator: float = 0.0
+    aileron: float = 0.0
+    rudder: float = 0.0
+    throttle: float = 0.0
+
+
+@dataclass
+class Settings:
+    """Parameters of the law: modes, targets, gains, limits (names as the FMU's)."""
+
+    altitude_hold: bool
+    autothrottle: bool
+    heading_hold: bool
+    wing_leveller: bool
+    yaw_damper: bool
+    target_altitude: float
+    target_airspeed: float
+    target_heading: float
+    trim_throttle: float
+    thrust_per_throttle: float
+    engines: int
+    gains: dict
+    limits: dict
+
+
+class ControlLaw:
+    """State: the two integrators, the pitch reference and the outputs at the last point."""
+
+    def __init__(self, settings: Settings, measured: Measurements):
+        self.settings = settings
+        self.pitch_reference = measured.pitch
+        self.vertical_speed_integral = 0.0
+        self.airspeed_integral = 0.0
+        self.heading_target = settings.target_heading
+        self.previous = None          # outputs at the last communication point
+        self.previous_step = 0.0      # the step that followed it (for the rate limits)
+
+    _STATE = ("pitch_reference", "vertical_speed_integral", "airspeed_integral",
+              "heading_target", "previous", "previous_step")
+
+    @property
+    def state(self) -> dict:
+        """The law's state as plain floats and lists (an FMU state holds it)."""
+        return {name: getattr(self, name) for name in self._STATE}
+
+    def restore(self, state: dict) -> None:
+        for name in self._STATE:
+            setattr(self, name, state[name])
+
+    # ----------------------------------------------------------------- the loops
+    def _vertical_speed_error(self, m: Measurements, c: Commands) -> float:
+        s, k = self.settings, self.settings.gains
+        climb = m.airspeed * math.sin(m.flight_path_angle)
+        limit = s.limits["vertical_speed_limit"]
+        demand = clip(k["altitude_gain"] * (s.target_altitude + c.altitude_offset - m.altitude),
+                      -limit, limit)
+        return demand - climb
+
+    def _pitch_demand(self, error: float) -> tuple[float, bool]:
+        """(theta_c, saturated in the direction the error pushes it)."""
+        k, limit = self.settings.gains, self.settings.limits["pitch_limit"]
+        raw = (k["vertical_speed_gain"] * error
+               + k["vertical_speed_integral_gain"] * self.vertical_speed_integral)
+        return self.pitch_reference + clip(raw, -limit, limit), abs(raw) >= limit and raw * error > 0.0
+
+    def _airspeed_error(self, m: Measurements, c: Commands) -> float:
+        return self.settings.target_airspeed + c.airspeed_offset - m.airspeed
+
+    def _thrust_demand(self, error: float) -> float:
+        k = self.settings.gains
+        return k["airspeed_gain"] * error + k["airspeed_integral_gain"] * self.airspeed_integral
+
+    def _throttle(self, thrust: float) -> float:
+        s = self.settings
+        return s.trim_throttle + thrust / (s.engines * s.thrust_per_throttle)
+
+    def _bank_demand(self, m: Measurements, c: Commands) -> float:
+        s, k = self.settings, self.settings.gains
+        limit = s.limits["bank_limit"]
+        if c.turn_rate:
+            return clip(math.atan(m.airspeed * c.turn_rate / G0), -limit, limit)
+        if s.heading_hold:
+            error = wrap(self.heading_target + c.heading_offset - m.yaw)
+            return clip(k["heading_gain"] * error, -limit, limit)
+        return 0.0
+
+    # ----------------------------------------------------------------- interface
+    def outputs(self, m: Measurements, c: Commands) -> tuple[float, float, float, float]:
+        """(tail angle, aileron, rudder, throttle) for these measurements: limited in
+        magnitude, and in rate about the outputs of the last communication point."""
+        s, k, lim = self.settings, self.settings.gains, self.settings.limits
+        elevator = aileron = rudder = 0.0
+        throttle = s.trim_throttle
+        if s.altitude_hold:
+            theta_c, _ = self._pitch_demand(self._vertical_speed_error(m, c))
+            elevator = k["pitch_gain"] * (m.pitch - theta_c) + k["pitch_rate_gain"] * m.q
+        if s.autothrottle:
+            throttle = self._throttle(self._thrust_demand(self._airspeed_error(m, c)))
+        if s.heading_hold or s.wing_leveller or c.turn_rate:
+            aileron = (k["roll_gain"] * (self._bank_demand(m, c) - m.roll)
+                       - k["roll_rate_gain"] * m.p)
+        if s.yaw_damper:
+            coordinated = G0 * math.sin(m.roll) * math.cos(m.pitch) / max(m.airspeed, 1.0)
+            rudder = k["yaw_rate_gain"] * (m.r - coordinated) + k["sideslip_gain"] * m.beta
+        wanted = (elevator + c.elevator, aileron + c.aileron, rudder + c.rudder,
+                  throttle + c.throttle)
+        bounds = ((-lim["elevator_limit"], lim["elevator_limit"]),
+                  (-lim["aileron_limit"], lim["aileron_limit"]),
+                  (-lim["rudder_limit"], lim["rudder_limit"]),
+                  (lim["throttle_min"], lim["throttle_max"]))
+        rates = (lim["elevator_rate"], lim["aileron_rate"], lim["rudder_rate"],
+                 lim["throttle_rate"])
+        result = []
+        for index, (value, (low, high), rate) in enumerate(zip(wanted, bounds, rates)):
+            value = clip(value, low, high)
+            if self.previous is not None:
+                span = rate * self.previous_step
+                value = clip(value, self.previous[index] - span, self.previous[index] + span)
+            result.append(value)
+        return tuple(result)
+
+    def advance(self, m: Measurements, c: Commands, step: float) -> None:
+        """Integrate over a communication step with the inputs held (anti-windup)."""
+        s, lim = self.settings, self.settings.limits
+        out = self.outputs(m, c)
+        if s.altitude_hold:
+            error = self._vertical_speed_error(m, c)
+            _, pitch_saturated = self._pitch_demand(error)
+            # a climb demand (error > 0) drives the tail angle negative (nose up)
+            pushing = (error > 0.0 and out[0] <= -lim["elevator_limit"]) or \
+                      (error < 0.0 and out[0] >= lim["elevator_limit"])
+            if not (pitch_saturated or pushing):
+                self.vertical_speed_integral += error * step
+        if s.autothrottle:
+            error = self._airspeed_error(m, c)
+            pushing = (error > 0.0 and out[3] >= lim["throttle_max"]) or \
+                      (error < 0.0 and out[3] <= lim["throttle_min"])
+            if not pushing:
+                self.airspeed_integral += error * step
+        if c.turn_rate:   # after a commanded turn, hold the heading it ends on
+            self.heading_target = wrap(m.yaw - c.heading_offset)
+        self.previous = list(out)
+        self.previous_step = step
