@@ -26,7 +26,7 @@ Method (D. J. Diston, *Aircraft Dynamics*, Wiley 2024):
 
 No tabulation: the polynomials are evaluated directly (Horner), so the properties are the
 NASA-TM-4513 polynomials exactly; the inverses T(h), T(phi) are Newton iterations converged
-to 1e-9 K. Valid for T_MIN..T_MAX (the polynomials themselves hold to 5000 K) and far
+to better than 1e-9 K. Valid for T_MIN..T_MAX (the polynomials themselves hold to 5000 K) and far
 0..FAR_MAX; far above stoichiometric is an extrapolation (unburnt vapour, no dissociation).
 """
 
@@ -45,7 +45,9 @@ T_LIMIT = 6000.0       # K, beyond this a temperature is refused as nonsense
 FAR_LIMIT = 1.0        # beyond this a fuel/air ratio is refused as nonsense
 PELTON_PRESSURE = 1.0e5  # Pa, the bar of Eq. 5.124
 
-_NEWTON_TOLERANCE = 1e-9   # K
+# Newton stops after a step below this (K): the error left is then about step^2 |f''/2f'|,
+# below 3e-10 K for h(T) and phi(T) (|f''/2f'| < 1/(2 T_MIN)), so the inverses are good to 1e-9 K.
+_NEWTON_STEP_TOLERANCE = 3e-4
 _NEWTON_ITERATIONS = 50
 
 
@@ -299,7 +301,7 @@ def entropy_function(temperature: float, far: float) -> float:
 
 
 def temperature_from_enthalpy(h: float, far: float) -> float:
-    """Inverse of ``enthalpy``: T (K) with enthalpy(T, far) = h (Newton, to 1e-9 K)."""
+    """Inverse of ``enthalpy``: T (K) with enthalpy(T, far) = h (Newton, error below 1e-9 K)."""
     burnt, unburnt = _weights(far)
     if not math.isfinite(h):
         raise ValueError(f"enthalpy must be finite, got {h!r}")
@@ -376,8 +378,10 @@ def _newton(function_and_slope, target, t, burnt, unburnt, what, given):
         if t_new < T_MIN:
             t_new = 0.5 * (t + T_MIN)
         elif t_new > T_LIMIT:
-            t_new = 0.5 * (t + T_LIMIT)
-        if abs(t_new - t) < _NEWTON_TOLERANCE:
+            if t >= T_LIMIT:
+                break
+            t_new = T_LIMIT
+        if abs(t_new - t) < _NEWTON_STEP_TOLERANCE:
             return t_new
         t = t_new
     raise ValueError(f"no temperature up to {T_LIMIT:g} K has {what} {given!r}")
