@@ -24,8 +24,10 @@ Gauss-Seidel sources that already stepped, interpolated). A component with
 The coupling error of a step is estimated per connection as the difference between the
 input value a component used and the trapezoidal mean of its source over the step,
 ``|u_used - (y(t) + y(t+H)) / 2|``: first order in H for held inputs, second for
-extrapolated ones. Scaled by ``atol + rtol |y|`` it drives the adaptive step: a PI
-controller (Hairer & Wanner's form) and rejection with rollback of every FMU state.
+extrapolated ones. Scaled by ``atol + rtol Y``, Y the connection's magnitude (the largest
+|y| of the run so far, at least the source's declared ``nominal``), so a zero crossing
+does not count as a large error, it drives the adaptive step: a PI controller (Hairer &
+Wanner's form) and rejection with rollback of every FMU state.
 """
 
 from __future__ import annotations
@@ -44,6 +46,22 @@ from .graph import algebraic_loops, gauss_seidel_order, strongly_connected
 from .system import System, SystemDefinitionError
 
 ALGORITHMS = ("jacobi", "gauss-seidel", "iterative")
+SAFETY = 0.9                      #: step-size safety factor
+SMALLEST_FACTOR, LARGEST_FACTOR = 0.2, 5.0   #: limits of one step-size change
+
+
+def pi_step_factor(error: float, previous: float, order: int) -> float:
+    """Step-size factor after an accepted step: PI control (Hairer & Wanner, *Solving ODEs
+    II*, IV.2), 0.9 e^(-0.7/k) e_prev^(0.4/k) for scaled errors e (this step), e_prev (the
+    last accepted one) of an order-k estimate, limited to [0.2, 5]."""
+    factor = SAFETY * error ** (-0.7 / order) * previous ** (0.4 / order)
+    return min(LARGEST_FACTOR, max(SMALLEST_FACTOR, factor))
+
+
+def rejection_factor(error: float, order: int) -> float:
+    """Shrink factor of a rejected step: 0.9 e^(-1/k), at least 0.2 (the I controller's
+    estimate of the step that would just have met the tolerance)."""
+    return max(SMALLEST_FACTOR, SAFETY * error ** (-1.0 / order))
 
 
 @dataclass
@@ -168,7 +186,7 @@ class Master:
         self.U = np.zeros(sum(len(connected[n]) + len(overridden[n]) for n in connected))
         self.input_index: dict[str, int] = {}
         self._rows: dict[str, slice] = {}
-        sources, factors, offsets_u, self.labels, coupled = [], [], [], [], []
+        sources, factors, offsets_u, self.labels, coupled, nominals = [], [], [], [], [], []
         position = 0
         for c in components:
             connections = connected[c.name]
@@ -178,6 +196,8 @@ class Master:
             self._rows[c.name] = slice(len(sources), len(sources) + len(connections))
             for conn in connections:
                 sources.append(self.output_index[f"{conn.start_component}.{conn.start_connector}"])
+                source = self.components[conn.start_component].instance.variables[conn.start_connector]
+                nominals.append(abs(conn.factor * float(source.nominal)) if source.nominal else 0.0)
                 factors.append(conn.factor)
                 offsets_u.append(conn.offset)
                 self.labels.append(conn.label)
@@ -196,7 +216,8 @@ class Master:
             c._sources = self.source[rows]
             c._factor, c._offset = self.factor[rows], self.offset[rows]
             c._coupled_inputs = self.U[c.inputs.start:c.inputs.start + c._coupled]
-        self.error = CouplingError(self.labels, self.options.atol, self.options.rtol)
+        self.error = CouplingError(self.labels, self.options.atol, self.options.rtol,
+                                   nominal=np.array(nominals))
 
         feedthrough = {c.name: c.feedthrough for c in components}
         self.loops = algebraic_loops(self.system, feedthrough)
@@ -355,7 +376,7 @@ class Master:
             self._restore_states(saved)
             self._free_states(saved)
             self.Y[:], self.U[:] = Y0, U0
-            H = max(lo, H * max(0.2, 0.9 * error ** (-1.0 / self._order())))
+            H = max(lo, H * rejection_factor(error, self._order()))
             if limit is not None:
                 H = min(H, limit)
 
@@ -363,11 +384,10 @@ class Master:
         return self.options.extrapolation + 1
 
     def _controller(self, error: float) -> float:
-        """PI step-size factor (Hairer & Wanner, Solving ODEs II, IV.2): (1/e)^(0.7/k) e_prev^(0.4/k)."""
-        k = self._order()
+        """The PI factor of an accepted step (:func:`pi_step_factor`); remembers the error."""
         error = max(error, 1e-10)
         previous, self._previous_error = self._previous_error, error
-        return min(5.0, max(0.2, 0.9 * error ** (-0.7 / k) * previous ** (0.4 / k)))
+        return pi_step_factor(error, previous, self._order())
 
     def _accept(self, H: float) -> None:
         if self.n_coupled:

@@ -13,8 +13,9 @@ import numpy as np
 import pytest
 import scipy.linalg
 
+from orchestrator.coupling_error import CouplingError
 from orchestrator.graph import algebraic_loops, gauss_seidel_order
-from orchestrator.master import Master, MasterOptions
+from orchestrator.master import Master, MasterOptions, pi_step_factor, rejection_factor
 from orchestrator.system import Component, Connection, System, SystemDefinitionError
 
 K1 = KC = 10.0
@@ -69,7 +70,73 @@ def test_iterative_coupling_converges_by_fixed_point_and_by_newton(built):
     newton, newton_report = run_error(built, 0.01, algorithm="iterative", newton=True)
     assert relaxed == pytest.approx(newton, rel=1e-4)  # the same fixed point
     assert relaxed_report["unconverged_steps"] == newton_report["unconverged_steps"] == 0
-    assert newton_report["iterations"] < relaxed_report["iterations"]
+    # the coupled step of two linear FMUs is affine in the end-of-step inputs, so Newton
+    # on r(u) = step(u) - u with the Jacobian J - I converges in one update: every macro
+    # step takes exactly two trials (the first, then the converged one). With J (no - I),
+    # or relaxation, it takes more (fixed point at 0.9: about 9 per step)
+    assert newton_report["iterations"] == 2 * 200
+    assert relaxed_report["iterations"] > 4 * 200
+
+
+def test_pi_controller_and_rejection_factor_by_hand():
+    # Hairer & Wanner IV.2: 0.9 e^(-0.7/k) e_prev^(0.4/k), limited to [0.2, 5]
+    assert pi_step_factor(0.5, 0.8, 1) == pytest.approx(0.9 * 2 ** 0.7 * 0.8 ** 0.4, rel=1e-15)
+    assert pi_step_factor(0.5, 0.8, 2) == pytest.approx(0.9 * 2 ** 0.35 * 0.8 ** 0.2, rel=1e-15)
+    assert pi_step_factor(1e-8, 1.0, 1) == 5.0 and pi_step_factor(100.0, 1e-3, 1) == 0.2
+    assert pi_step_factor(1.0, 1.0, 2) == pytest.approx(0.9, rel=1e-15)
+    # rejection: 0.9 e^(-1/k), at least 0.2
+    assert rejection_factor(4.0, 2) == pytest.approx(0.45, rel=1e-15)
+    assert rejection_factor(2.0, 1) == pytest.approx(0.45, rel=1e-15)
+    assert rejection_factor(1e3, 1) == 0.2
+
+
+def test_ten_steps_of_a_hundredth_end_at_exactly_a_tenth(built):
+    assert sum([0.01] * 10) != 0.1   # the naive sum would not (0.09999999999999999)
+    master = Master(two_mass(built), MasterOptions(step_size=0.01))
+    try:
+        master.initialize()
+        for _ in range(10):
+            master.step()
+        assert master.time == 0.1
+        for _ in range(90):
+            master.step()
+        assert master.time == 1.0
+    finally:
+        master.close()
+
+
+def test_coupling_error_scale_does_not_vanish_at_a_zero_crossing():
+    """The error is scaled by atol + rtol max|y| so far, not by the current |y|."""
+    estimate = CouplingError(["a.y -> b.u"], atol=1e-6, rtol=1e-3)
+    estimate.start(np.array([3.0]))
+    estimate.record(np.array([3.0]), np.array([1.0]))        # used 3, mean 2: error 1
+    # across zero: sources 1 -> -1 (mean 0), input held at 1: error 1, scale 1e-6 + 3e-3
+    assert estimate.scaled(np.array([1.0]), np.array([1.0]), np.array([-1.0])) == \
+        pytest.approx(1.0 / (1e-6 + 3e-3), rel=1e-12)
+    estimate.record(np.array([1.0]), np.array([-1.0]))
+    summary = estimate.summary()
+    assert summary["max_scaled"] == pytest.approx(1.0 / (1e-6 + 3e-3), rel=1e-12)
+    assert summary["per_connection"]["a.y -> b.u"]["max"] == pytest.approx(1.0)
+    assert summary["per_connection"]["a.y -> b.u"]["magnitude"] == 3.0
+    # a declared nominal is the least magnitude from the start
+    nominal = CouplingError(["c"], atol=0.0, rtol=0.1, nominal=np.array([10.0]))
+    nominal.start(np.array([0.0]))
+    assert nominal.scaled(np.array([0.5]), np.array([0.0]), np.array([0.0])) == pytest.approx(0.5)
+
+
+@pytest.mark.parametrize("extrapolation, rtol, most_steps, largest_error", [
+    # measured before the change (scale atol + rtol |y|): 6277 steps for 2.7e-3 (held)
+    # and 1066 steps for 2.8e-5 (extrapolated), smallest step 1e-5 and 2e-4 s
+    (0, 5e-3, 2000, 2.7e-3),          # 1883 steps now: a third
+    (1, 1e-4, 800, 2.8e-5),           # 789 steps, error 2.8e-6
+])
+def test_adaptive_runs_take_far_fewer_steps_at_the_same_accuracy(built, extrapolation, rtol,
+                                                                 most_steps, largest_error):
+    error, report = run_error(built, 0.01, adaptive=True, extrapolation=extrapolation, rtol=rtol,
+                              atol=1e-4 if extrapolation == 0 else 1e-6)
+    assert error < largest_error                      # against the closed form
+    assert report["accepted_steps"] < most_steps
+    assert report["coupling_error"]["max_scaled"] < 1.0 or report["smallest_step"] <= 1e-5
 
 
 def test_adaptive_steps_follow_the_tolerance(built):
@@ -94,6 +161,7 @@ def test_multirate_component_takes_substeps_with_held_or_extrapolated_inputs(bui
     for _ in range(steps):
         master.step()
     got = master.value("m2.x")
+    report, labels = master.report(), master.labels
     master.close()
 
     m1, m2 = new_instance(built("Oscillator")), new_instance(built("BaseExcitedMass"))
@@ -114,6 +182,17 @@ def test_multirate_component_takes_substeps_with_held_or_extrapolated_inputs(bui
     m1.free()
     m2.free()
     assert got == expected
+    # the coupling error uses the mean of the 4 sub-step inputs against the trapezoid of
+    # the source over the macro step: replayed from the same history
+    worst = [0.0, 0.0]
+    for k in range(steps):
+        now, end = np.array(history[k]), np.array(history[k + 1])
+        slope = (now - np.array(history[k - 1])) / H if k > 0 else np.zeros(2)
+        inputs = [now + (j + 0.5) * H / d * slope if extrapolation else now for j in range(d)]
+        error = np.abs(np.mean(inputs, axis=0) - 0.5 * (now + end))
+        worst = np.maximum(worst, error)
+    reported = report["coupling_error"]["per_connection"]
+    assert [reported[label]["max"] for label in labels] == pytest.approx(worst, rel=1e-12)
 
 
 def test_gauss_seidel_order_follows_the_data_flow():
