@@ -64,8 +64,7 @@ def _species_polynomials(name: str, entry: dict, r0: float) -> tuple:
 
     Each range is (c0, c1, c2, c3, c4, h0, s0) with cp = c0 + c1 T + ... + c4 T^4 (J/(kg K)),
     h = c0 T + c1 T^2/2 + ... + h0 and phi = c0 ln T + c1 T + c2 T^2/2 + ... + s0; the constants
-    are set so that h = phi = 0 at T_MIN on the low range, and the high range keeps the
-    polynomials' own offset (NASA fits join at t_mid).
+    are set so that h = phi = 0 at T_MIN and h and phi are continuous at t_mid.
     """
     try:
         mu = float(entry["molecular_mass"])
@@ -83,10 +82,12 @@ def _species_polynomials(name: str, entry: dict, r0: float) -> tuple:
         return [a[0] * r, a[1] * r, a[2] * r, a[3] * r, a[4] * r, a[5] * r, a[6] * r]
 
     low, high = per_kg(low), per_kg(high)
-    h_at_t_min, phi_at_t_min = _poly_h(low, T_MIN), _poly_phi(low, T_MIN)
-    for coefficients in (low, high):
-        coefficients[5] -= h_at_t_min
-        coefficients[6] -= phi_at_t_min
+    low[5] -= _poly_h(low, T_MIN)
+    low[6] -= _poly_phi(low, T_MIN)
+    # the high range's constants make h and phi continuous at t_mid (the published fits join
+    # there only to their printed digits: by at most 0.03 J/kg and 3e-5 J/(kg K), Jet-A(g))
+    high[5] += _poly_h(low, t_mid) - _poly_h(high, t_mid)
+    high[6] += _poly_phi(low, t_mid) - _poly_phi(high, t_mid)
     return t_mid, tuple(low), tuple(high)
 
 
@@ -197,62 +198,65 @@ def _weights(far: float) -> tuple[float, float]:
 
 
 # --------------------------------------------------------------------------------------
-# Per kg of dry air: H(T) = (1 + far) h(T), the sum over the three components
-
-def _cp_air_basis(t, burnt, unburnt):
-    """cp per kg of dry air (J/(kg K) times (1 + far)); t >= T_MIN."""
-    c = _AIR[1] if t < _T_MID else _AIR[2]
-    value = c[0] + t * (c[1] + t * (c[2] + t * (c[3] + t * c[4])))
-    if burnt:
-        c = _BURNT[1] if t < _T_MID else _BURNT[2]
-        value += burnt * (c[0] + t * (c[1] + t * (c[2] + t * (c[3] + t * c[4]))))
-        if unburnt:
-            c = _UNBURNT[1] if t < _T_MID else _UNBURNT[2]
-            value += unburnt * (c[0] + t * (c[1] + t * (c[2] + t * (c[3] + t * c[4]))))
-    return value
-
-
-def _h_cp_air_basis(t, burnt, unburnt):
-    """(H, cp) per kg of dry air at t >= T_MIN."""
-    c = _AIR[1] if t < _T_MID else _AIR[2]
-    cp_value = c[0] + t * (c[1] + t * (c[2] + t * (c[3] + t * c[4])))
-    h_value = t * (c[5] + t * (c[6] + t * (c[7] + t * (c[8] + t * c[9])))) + c[10]
-    if burnt:
-        c = _BURNT[1] if t < _T_MID else _BURNT[2]
-        cp_value += burnt * (c[0] + t * (c[1] + t * (c[2] + t * (c[3] + t * c[4]))))
-        h_value += burnt * (t * (c[5] + t * (c[6] + t * (c[7] + t * (c[8] + t * c[9])))) + c[10])
-        if unburnt:
-            c = _UNBURNT[1] if t < _T_MID else _UNBURNT[2]
-            cp_value += unburnt * (c[0] + t * (c[1] + t * (c[2] + t * (c[3] + t * c[4]))))
-            h_value += unburnt * (t * (c[5] + t * (c[6] + t * (c[7] + t * (c[8] + t * c[9]))))
-                                  + c[10])
-    return h_value, cp_value
-
-
-def _phi_cp_air_basis(t, burnt, unburnt):
-    """(phi, cp) per kg of dry air at t >= T_MIN."""
-    log_t = math.log(t)
-    c = _AIR[1] if t < _T_MID else _AIR[2]
-    cp_value = c[0] + t * (c[1] + t * (c[2] + t * (c[3] + t * c[4])))
-    phi_value = c[11] * log_t + t * (c[12] + t * (c[13] + t * (c[14] + t * c[15]))) + c[16]
-    if burnt:
-        c = _BURNT[1] if t < _T_MID else _BURNT[2]
-        cp_value += burnt * (c[0] + t * (c[1] + t * (c[2] + t * (c[3] + t * c[4]))))
-        phi_value += burnt * (c[11] * log_t + t * (c[12] + t * (c[13] + t * (c[14] + t * c[15])))
-                              + c[16])
-        if unburnt:
-            c = _UNBURNT[1] if t < _T_MID else _UNBURNT[2]
-            cp_value += unburnt * (c[0] + t * (c[1] + t * (c[2] + t * (c[3] + t * c[4]))))
-            phi_value += unburnt * (c[11] * log_t
-                                    + t * (c[12] + t * (c[13] + t * (c[14] + t * c[15]))) + c[16])
-    return phi_value, cp_value
-
+# Per kg of dry air, H(T) = (1 + far) h(T): the sum over the three components (used by the
+# combustor balance, whose composition changes)
 
 def _enthalpy_air_basis(t, burnt, unburnt):
-    """H per kg of dry air, constant cp below T_MIN (Eq. 5.112)."""
-    if t >= T_MIN:
-        return _h_cp_air_basis(t, burnt, unburnt)[0]
-    return _cp_air_basis(T_MIN, burnt, unburnt) * (t - T_MIN)
+    """H per kg of dry air, J/kg; cp held constant below T_MIN (Eq. 5.112)."""
+    if t < T_MIN:
+        return _cp_air_basis(T_MIN, burnt, unburnt) * (t - T_MIN)
+    total = 0.0
+    for weight, component in ((1.0, _AIR), (burnt, _BURNT), (unburnt, _UNBURNT)):
+        if weight:
+            c = component[1] if t < _T_MID else component[2]
+            total += weight * (t * (c[5] + t * (c[6] + t * (c[7] + t * (c[8] + t * c[9]))))
+                               + c[10])
+    return total
+
+
+def _cp_air_basis(t, burnt, unburnt):
+    """cp per kg of dry air, J/(kg K) times (1 + far); t >= T_MIN."""
+    total = 0.0
+    for weight, component in ((1.0, _AIR), (burnt, _BURNT), (unburnt, _UNBURNT)):
+        if weight:
+            c = component[1] if t < _T_MID else component[2]
+            total += weight * (c[0] + t * (c[1] + t * (c[2] + t * (c[3] + t * c[4]))))
+    return total
+
+
+# --------------------------------------------------------------------------------------
+# Per kg of mixture: one coefficient set per fuel/air ratio met, built on first use and kept
+# in a bounded cache (a set costs about 5 us to build; a hit about 0.05 us)
+
+_MIXTURES: dict[float, tuple] = {}
+_MIXTURES_KEPT = 256
+_GUESS_TEMPERATURE = 2000.0
+
+
+def _mixture(far: float) -> tuple:
+    """(low, high, R, cp(T_MIN), guess slope) per kg of the mixture of fuel/air ratio far.
+
+    ``low``/``high`` are the Horner coefficient sets of ``_horner_form``; the guess slope k
+    makes T_MIN + h / (cp(T_MIN) + k h) exact at T_MIN and at 2000 K, a start for Newton
+    within a few kelvin in between.
+    """
+    mixture = _MIXTURES.get(far)
+    if mixture is not None:
+        return mixture
+    burnt, unburnt = _weights(far)
+    scale = 1.0 / (1.0 + far)
+    low, high = (tuple((a + burnt * b + unburnt * u) * scale
+                       for a, b, u in zip(_AIR[k], _BURNT[k], _UNBURNT[k])) for k in (1, 2))
+    r = (_R_AIR + burnt * _R_BURNT + unburnt * _R_UNBURNT) * scale
+    cp_min = low[0] + T_MIN * (low[1] + T_MIN * (low[2] + T_MIN * (low[3] + T_MIN * low[4])))
+    t = _GUESS_TEMPERATURE
+    h_guess = t * (high[5] + t * (high[6] + t * (high[7] + t * (high[8] + t * high[9])))) + high[10]
+    slope = (h_guess / (t - T_MIN) - cp_min) / h_guess
+    mixture = (low, high, r, cp_min, slope)
+    if len(_MIXTURES) >= _MIXTURES_KEPT:
+        _MIXTURES.clear()
+    _MIXTURES[far] = mixture
+    return mixture
 
 
 # --------------------------------------------------------------------------------------
@@ -260,8 +264,7 @@ def _enthalpy_air_basis(t, burnt, unburnt):
 
 def gas_constant(far: float) -> float:
     """Specific gas constant R = R0/mu of the mixture, J/(kg K) (5.7, 5.119, 5.128)."""
-    burnt, unburnt = _weights(far)
-    return (_R_AIR + burnt * _R_BURNT + unburnt * _R_UNBURNT) / (1.0 + far)
+    return (_MIXTURES.get(far) or _mixture(far))[2]
 
 
 def mean_molecular_mass(far: float) -> float:
@@ -272,52 +275,85 @@ def mean_molecular_mass(far: float) -> float:
 def cp(temperature: float, far: float) -> float:
     """Specific heat capacity at constant pressure, J/(kg K) (5.115-5.117)."""
     t = _check_temperature(temperature)
-    burnt, unburnt = _weights(far)
-    return _cp_air_basis(t if t > T_MIN else T_MIN, burnt, unburnt) / (1.0 + far)
+    mixture = _MIXTURES.get(far) or _mixture(far)
+    if t < _T_MID:
+        c = mixture[0]
+        if t < T_MIN:
+            return mixture[3]
+    else:
+        c = mixture[1]
+    return c[0] + t * (c[1] + t * (c[2] + t * (c[3] + t * c[4])))
 
 
 def gamma(temperature: float, far: float) -> float:
     """Adiabatic gas ratio cp/cv with cv = cp - R (5.16-5.17, 5.109)."""
-    t = _check_temperature(temperature)
-    burnt, unburnt = _weights(far)
-    cp_air = _cp_air_basis(t if t > T_MIN else T_MIN, burnt, unburnt)
-    return cp_air / (cp_air - (_R_AIR + burnt * _R_BURNT + unburnt * _R_UNBURNT))
+    cp_t = cp(temperature, far)
+    return cp_t / (cp_t - (_MIXTURES.get(far) or _mixture(far))[2])
 
 
 def enthalpy(temperature: float, far: float) -> float:
     """Specific enthalpy from T_MIN, J/kg (5.112 with h(T_MIN) = 0; differences as 5.113)."""
     t = _check_temperature(temperature)
-    burnt, unburnt = _weights(far)
-    return _enthalpy_air_basis(t, burnt, unburnt) / (1.0 + far)
+    mixture = _MIXTURES.get(far) or _mixture(far)
+    if t < _T_MID:
+        if t < T_MIN:
+            return mixture[3] * (t - T_MIN)
+        c = mixture[0]
+    else:
+        c = mixture[1]
+    return t * (c[5] + t * (c[6] + t * (c[7] + t * (c[8] + t * c[9])))) + c[10]
 
 
 def entropy_function(temperature: float, far: float) -> float:
     """phi(T) = integral of cp/T dT from T_MIN, J/(kg K); constant cp below T_MIN."""
     t = _check_temperature(temperature)
-    burnt, unburnt = _weights(far)
-    if t >= T_MIN:
-        return _phi_cp_air_basis(t, burnt, unburnt)[0] / (1.0 + far)
-    return _cp_air_basis(T_MIN, burnt, unburnt) * math.log(t / T_MIN) / (1.0 + far)
+    return _phi_cp(t, _MIXTURES.get(far) or _mixture(far))[0]
+
+
+def _phi_cp(t, mixture):
+    """(phi, cp) of the mixture at t (checked)."""
+    if t < _T_MID:
+        if t < T_MIN:
+            return mixture[3] * math.log(t / T_MIN), mixture[3]
+        c = mixture[0]
+    else:
+        c = mixture[1]
+    return (c[11] * math.log(t) + t * (c[12] + t * (c[13] + t * (c[14] + t * c[15]))) + c[16],
+            c[0] + t * (c[1] + t * (c[2] + t * (c[3] + t * c[4]))))
 
 
 def temperature_from_enthalpy(h: float, far: float) -> float:
     """Inverse of ``enthalpy``: T (K) with enthalpy(T, far) = h (Newton, error below 1e-9 K)."""
-    burnt, unburnt = _weights(far)
-    if not math.isfinite(h):
+    mixture = _MIXTURES.get(far) or _mixture(far)
+    if not -math.inf < h < math.inf:
         raise ValueError(f"enthalpy must be finite, got {h!r}")
-    target = h * (1.0 + far)
-    if target < 0.0:
-        t = T_MIN + target / _cp_air_basis(T_MIN, burnt, unburnt)
-        return _check_temperature(t)
-    return _newton(_h_cp_air_basis, target, T_MIN + h / 1100.0, burnt, unburnt, "enthalpy", h)
+    low, high, _r, cp_min, slope = mixture
+    if h < 0.0:
+        return _check_temperature(T_MIN + h / cp_min)
+    t = min(T_MIN + h / (cp_min + slope * h), T_LIMIT)
+    for _ in range(_NEWTON_ITERATIONS):
+        c = low if t < _T_MID else high
+        step = ((t * (c[5] + t * (c[6] + t * (c[7] + t * (c[8] + t * c[9])))) + c[10] - h)
+                / (c[0] + t * (c[1] + t * (c[2] + t * (c[3] + t * c[4])))))
+        t_new = t - step
+        if t_new < T_MIN:
+            t_new = 0.5 * (t + T_MIN)
+        elif t_new > T_LIMIT:
+            if t == T_LIMIT:
+                break
+            t_new = T_LIMIT
+        if abs(t_new - t) < _NEWTON_STEP_TOLERANCE:
+            return t_new
+        t = t_new
+    raise ValueError(f"no temperature up to {T_LIMIT:g} K has enthalpy {h!r}")
 
 
 def temperature_from_entropy_function(phi: float, far: float) -> float:
     """Inverse of ``entropy_function``: T (K) with entropy_function(T, far) = phi."""
-    burnt, unburnt = _weights(far)
-    if not math.isfinite(phi):
+    mixture = _MIXTURES.get(far) or _mixture(far)
+    if not -math.inf < phi < math.inf:
         raise ValueError(f"entropy function must be finite, got {phi!r}")
-    return _temperature_from_phi(phi * (1.0 + far), burnt, unburnt, None)
+    return _temperature_from_phi(phi, mixture, T_MIN * math.exp(min(phi / mixture[3], 30.0)))
 
 
 def isentropic_temperature(t1: float, pressure_ratio: float, far: float) -> float:
@@ -342,53 +378,46 @@ def _polytropic(t1, pressure_ratio, efficiency, far):
     t = _check_temperature(t1)
     if not 0.0 < pressure_ratio < math.inf:
         raise ValueError(f"pressure ratio must be positive and finite, got {pressure_ratio!r}")
-    burnt, unburnt = _weights(far)
-    r_air = _R_AIR + burnt * _R_BURNT + unburnt * _R_UNBURNT
+    mixture = _MIXTURES.get(far) or _mixture(far)
     log_pr = math.log(pressure_ratio)
-    d_phi = r_air * log_pr / efficiency if log_pr > 0.0 else r_air * log_pr * efficiency
-    if t >= T_MIN:
-        phi1, cp1 = _phi_cp_air_basis(t, burnt, unburnt)
-    else:
-        cp1 = _cp_air_basis(T_MIN, burnt, unburnt)
-        phi1 = cp1 * math.log(t / T_MIN)
-    guess = t * math.exp(d_phi / cp1)        # exact for constant cp
-    return _temperature_from_phi(phi1 + d_phi, burnt, unburnt, guess)
+    d_phi = mixture[2] * log_pr / efficiency if log_pr > 0.0 else mixture[2] * log_pr * efficiency
+    phi1, cp1 = _phi_cp(t, mixture)
+    return _temperature_from_phi(phi1 + d_phi, mixture, t * math.exp(d_phi / cp1))
 
 
-def _temperature_from_phi(target, burnt, unburnt, guess):
+def _temperature_from_phi(target, mixture, guess):
+    """T with phi(T) = target by Newton from ``guess`` (exact for constant cp)."""
+    low, high, _r, cp_min, _slope = mixture
     if target < 0.0:
-        return _check_temperature(T_MIN * math.exp(target / _cp_air_basis(T_MIN, burnt, unburnt)))
-    if guess is None or guess < T_MIN:
-        guess = T_MIN * math.exp(target / _cp_air_basis(T_MIN, burnt, unburnt))
-
-    def function_and_slope(t, b, u):
-        phi_value, cp_value = _phi_cp_air_basis(t, b, u)
-        return phi_value, cp_value / t
-
-    return _newton(function_and_slope, target, guess, burnt, unburnt, "entropy function", target)
-
-
-def _newton(function_and_slope, target, t, burnt, unburnt, what, given):
-    """Root of function(t) = target for t >= T_MIN; monotonic function, slope > 0."""
-    t = min(max(t, T_MIN), T_LIMIT)
+        return _check_temperature(T_MIN * math.exp(target / cp_min))
+    t = min(max(guess, T_MIN), T_LIMIT)
     for _ in range(_NEWTON_ITERATIONS):
-        value, slope = function_and_slope(t, burnt, unburnt)
-        step = (value - target) / slope
+        c = low if t < _T_MID else high
+        phi = c[11] * math.log(t) + t * (c[12] + t * (c[13] + t * (c[14] + t * c[15]))) + c[16]
+        step = (phi - target) * t / (c[0] + t * (c[1] + t * (c[2] + t * (c[3] + t * c[4]))))
         t_new = t - step
         if t_new < T_MIN:
             t_new = 0.5 * (t + T_MIN)
         elif t_new > T_LIMIT:
-            if t >= T_LIMIT:
+            if t == T_LIMIT:
                 break
             t_new = T_LIMIT
         if abs(t_new - t) < _NEWTON_STEP_TOLERANCE:
             return t_new
         t = t_new
-    raise ValueError(f"no temperature up to {T_LIMIT:g} K has {what} {given!r}")
+    raise ValueError(f"no temperature up to {T_LIMIT:g} K has entropy function {target!r}")
 
 
 # --------------------------------------------------------------------------------------
 # Combustion (5.65, 5.92) and dissociation (5.124)
+
+# Enthalpy (from T_MIN) at the heating value's reference temperature of the products of 1 kg
+# of fuel burnt (CO2 + H2O - O2) and of 1 kg carried unburnt, J/kg of fuel
+_H_BURNT_REFERENCE = (_enthalpy_air_basis(HEATING_VALUE_REFERENCE_TEMPERATURE, 1.0, 0.0)
+                      - _enthalpy_air_basis(HEATING_VALUE_REFERENCE_TEMPERATURE, 0.0, 0.0))
+_H_UNBURNT_REFERENCE = (_enthalpy_air_basis(HEATING_VALUE_REFERENCE_TEMPERATURE, 1.0, 1.0)
+                        - _enthalpy_air_basis(HEATING_VALUE_REFERENCE_TEMPERATURE, 1.0, 0.0))
+
 
 def combustor_exit_enthalpy(h_in: float, far_in: float, far_out: float, efficiency: float,
                             heating_value: float) -> float:
@@ -418,13 +447,8 @@ def combustor_exit_enthalpy(h_in: float, far_in: float, far_out: float, efficien
     d_unburnt = unburnt_out - unburnt_in
     if d_burnt < 0.0 or d_unburnt < 0.0:
         raise ValueError(f"combustor: far_out ({far_out!r}) must not be below far_in ({far_in!r})")
-    t_ref = HEATING_VALUE_REFERENCE_TEMPERATURE
-    formation = (d_burnt * _h_cp_air_basis(t_ref, 1.0, 0.0)[0]
-                 - d_burnt * _h_cp_air_basis(t_ref, 0.0, 0.0)[0]
-                 + d_unburnt * (_h_cp_air_basis(t_ref, 1.0, 1.0)[0]
-                                - _h_cp_air_basis(t_ref, 1.0, 0.0)[0]))
-    return ((1.0 + far_in) * h_in + efficiency * heating_value * d_burnt + formation) \
-        / (1.0 + far_out)
+    return ((1.0 + far_in) * h_in + efficiency * heating_value * d_burnt
+            + d_burnt * _H_BURNT_REFERENCE + d_unburnt * _H_UNBURNT_REFERENCE) / (1.0 + far_out)
 
 
 def combustion_temperature(t_in: float, far_added: float, efficiency: float,
@@ -452,12 +476,11 @@ def combustion_far(t_in: float, t_out: float, efficiency: float, heating_value: 
     if t_out < t_in:
         raise ValueError(f"combustor exit temperature {t_out!r} K is below inlet {t_in!r} K")
     # Per kg of dry air: H(t_out, far_in) + d (H_b(t_out) - H_b(T_ref) - eta Q) = H(t_in, far_in)
-    t_ref = HEATING_VALUE_REFERENCE_TEMPERATURE
     rise = (_enthalpy_air_basis(t_out, burnt_in, unburnt_in)
             - _enthalpy_air_basis(t_in, burnt_in, unburnt_in))
     per_fuel = (efficiency * heating_value
                 - (_enthalpy_air_basis(t_out, 1.0, 0.0) - _enthalpy_air_basis(t_out, 0.0, 0.0))
-                + (_enthalpy_air_basis(t_ref, 1.0, 0.0) - _enthalpy_air_basis(t_ref, 0.0, 0.0)))
+                + _H_BURNT_REFERENCE)
     added = rise / per_fuel if per_fuel > 0.0 else math.inf
     if unburnt_in > 0.0 or far_in + added > FAR_STOICHIOMETRIC:
         if rise == 0.0:
