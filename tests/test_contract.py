@@ -44,15 +44,29 @@ def test_signal_dictionaries_are_valid_ssp_and_up_to_date(role):
     assert path.read_bytes() == signal_dictionary_xml(ROLES[role]), "run `aerofmu ssp`"
 
 
-def test_the_contract_matches_interfaces_md_where_it_is_readable():
-    interfaces = REPO.parent / "shared" / "interfaces.md"
-    if not interfaces.exists():
-        pytest.skip("../shared/interfaces.md is not beside this checkout")
-    text = interfaces.read_text()
+INTERFACES = REPO / "docs" / "interfaces.md"          # the repository's copy of the contract
+SHARED_INTERFACES = REPO.parent / "shared" / "interfaces.md"
+
+
+def test_the_contract_matches_interfaces_md():
+    text = INTERFACES.read_text()
     for role in ROLES.values():
         for entry in role.ports:
             stem = entry.name.split("{")[0].rstrip("_")
-            assert stem in text, f"{role.name}.{entry.name} is not in interfaces.md"
+            assert stem in text, f"{role.name}.{entry.name} is not in docs/interfaces.md"
+
+
+def test_docs_interfaces_md_is_the_shared_contract():
+    """NEEDS ../shared/interfaces.md (the team's shared folder beside this checkout).
+
+    In a plain clone there is no such folder and this one test is skipped, saying so; the
+    contract itself is still checked against the copy in docs/ above.
+    """
+    if not SHARED_INTERFACES.exists():
+        pytest.skip(f"needs {SHARED_INTERFACES} (the shared folder beside the checkout); "
+                    "docs/interfaces.md is checked against the code without it")
+    assert INTERFACES.read_text() == SHARED_INTERFACES.read_text(), \
+        "docs/interfaces.md differs from ../shared/interfaces.md: copy the shared one over"
 
 
 def _role_players():

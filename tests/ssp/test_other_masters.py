@@ -17,10 +17,10 @@ import math
 import numpy as np
 import pytest
 
+import libcosimpy  # noqa: F401  a test dependency ([test] extra): missing, it fails, never skips
+
 from orchestrator.ssp import SystemBuilder, load_system, write_ssp
 from .helpers import PAIR_PARAMETERS, PAIR_STEP, PAIR_STOP, REPO, run_fmpy, run_libcosim
-
-pytest.importorskip("libcosimpy")
 
 REL, ABS = 1e-12, 1e-13
 SIGNALS = ("a.v", "b.v")              # what fmpy.ssp records: the connectors' values
