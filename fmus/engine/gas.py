@@ -24,10 +24,14 @@ Method (D. J. Diston, *Aircraft Dynamics*, Wiley 2024):
   so that the change of composition is accounted consistently (see ``combustor_exit_enthalpy``);
 - Pelton's boundary of negligible dissociation, 5.124.
 
-No tabulation: the polynomials are evaluated directly (Horner), so the properties are the
-NASA-TM-4513 polynomials exactly; the inverses T(h), T(phi) are Newton iterations converged
-to better than 1e-9 K. Valid for T_MIN..T_MAX (the polynomials themselves hold to 5000 K) and far
-0..FAR_MAX; far above stoichiometric is an extrapolation (unburnt vapour, no dissociation).
+No tabulation, so no interpolation error: the polynomials are evaluated directly (Horner)
+from one coefficient set per fuel/air ratio, built on its first use (about 5 us) and kept
+in a bounded cache; a call then costs 0.1-0.5 us, an inverse 1-2 us
+(``benchmarks/gas_properties.py``). The inverses T(h), T(phi) are Newton iterations
+converged to better than 1e-9 K. Valid for T_MIN..T_MAX (the polynomials themselves hold to
+5000 K) and far 0..FAR_MAX; far above stoichiometric is an extrapolation (unburnt vapour, no
+dissociation). Accuracy is that of the NASA-TM-4513 fits: within 0.2 % of GRI-Mech 3.0 data
+(0.21 % for air at 1050-1300 K, where the fits' N2 and O2 are 0.25-0.35 % below JANAF).
 """
 
 from __future__ import annotations
