@@ -5,6 +5,7 @@ A new unit is added here once its package exists (see README, "Adding a unit").
 
 UNITS: dict[str, str] = {
     "Airframe": "fmus.airframe.fmu:AirframeSlave",
+    "Turbojet": "fmus.engine.fmu:TurbojetSlave",
     "FlightControl": "fmus.flight_control.fmu:FlightControlSlave",
 }
 

@@ -1,0 +1,212 @@
+"""Turbojet.fmu and Turbofan.fmu: thin FMI adapters over the engine physics (role Engine).
+
+Both have the same ports (interfaces.md, section Engine) plus ``fuel_flow_demand``, so
+either drops into the same system. At initialisation the engine is designed from its
+parameters (changing them re-designs it), then started in the steady state of its
+inputs' values (derivatives solved to zero). Each ``doStep`` holds the inputs over the
+communication step and integrates the engine and its fuel control with the ROS2
+W-method in sub-steps no longer than ``max_integration_step``. Outputs are those of the
+state at the end of the step (no direct feedthrough, so no algebraic loops).
+
+Input start values describe the default cruise of the aircraft (11 000 m ISA, Mach
+0.78) at the throttle that gives half the Airframe's trim thrust there (``[start]`` of
+the engine's data file), solved when the class is built, so the FMU runs steadily alone.
+"""
+
+from __future__ import annotations
+
+import math
+import tomllib
+
+from ..common import isa
+from ..toolkit import Input, Output, Parameter, PortTable, StepError, UnitSlave
+from .dynamics import EngineSystem
+from .fuel_control import FuelControl, control_problems
+from .specification import DATA_DIR, EngineDesignError, load_specification
+from .steady import SteadyStateError
+from .turbojet import Turbojet
+
+_MODES = (0, 1)
+_cache: dict = {}
+
+
+def _system(engine_class, params: dict, mode: int) -> EngineSystem:
+    """An engine system for these parameters; the design and fuel control (the costly
+    part: maps, steady line) are kept per process and shared by instances."""
+    key = (engine_class.__name__, tuple(sorted(params.items())))
+    design = _cache.get(key)
+    if design is None:
+        if len(_cache) > 16:
+            _cache.clear()
+        engine = engine_class(params)
+        design = _cache[key] = (engine, FuelControl(engine, params))
+    return EngineSystem(design[0], params, mode, design[1])
+
+
+def cruise_start(engine_class, spec_file):
+    """(ambient P, ambient T, Mach, throttle, fuel flow) of the default cruise start."""
+    with open(DATA_DIR / spec_file, "rb") as file:
+        start = tomllib.load(file)["start"]
+    temperature, pressure = isa.temperature_pressure(start["cruise_altitude"])
+    mach = start["cruise_mach"]
+    params = {s.name: s.value for s in load_specification(spec_file)}
+    system = EngineSystem(engine_class(params), params)
+    throttle = throttle_for_thrust(system, pressure, temperature, mach, start["cruise_thrust"])
+    return pressure, temperature, mach, throttle, system.outputs()[3]
+
+
+def throttle_for_thrust(system: EngineSystem, pressure, temperature, mach, thrust) -> float:
+    """The throttle whose steady state gives net ``thrust`` (secant, 1e-9 relative)."""
+    def net(throttle):
+        system.set_inputs(pressure, temperature, mach, throttle, 1.0)
+        system.trim()
+        return system.outputs()[0] - thrust
+
+    a, b = 0.5, 0.7
+    fa, fb = net(a), net(b)
+    for _ in range(30):
+        if abs(fb) <= 1e-9 * thrust or fa == fb:
+            break
+        a, b, fa = b, min(1.0, max(0.0, b - fb * (b - a) / (fb - fa))), fb
+        fb = net(b)
+    if abs(fb) > 1e-6 * thrust:
+        raise RuntimeError(f"no throttle gives {thrust:.0f} N at the cruise start")
+    return b
+
+
+def _ports(spec_file, start, model) -> PortTable:
+    pressure, temperature, mach, throttle, fuel = start
+    specs = load_specification(spec_file)
+    parameters = []
+    for s in specs:
+        if isinstance(s.value, str):
+            parameters.append(Parameter(s.name, None, s.value, s.description, type="String"))
+        else:
+            parameters.append(Parameter(s.name, s.unit, s.value, s.description))
+    lp = "relative LP spool speed, 1 = design" if model == "Turbofan" else \
+        "relative LP spool speed (equals shaft_speed on a turbojet)"
+    return PortTable(
+        Input("ambient_pressure", "Pa", pressure, "static pressure at the inlet", min=1.0),
+        Input("ambient_temperature", "K", temperature, "static temperature at the inlet", min=1.0),
+        Input("mach", "1", mach, "flight Mach number", min=0.0, max=2.0),
+        Input("throttle", "1", throttle, "power lever, 0 = idle, 1 = maximum (clamped to 0 .. 1)"),
+        Input("fuel_supply", "1", 1.0, "fraction of the demanded fuel flow the fuel system can deliver",
+              min=0.0, max=1.0),
+        Input("fuel_flow_demand", "kg/s", fuel,
+              "fuel flow commanded directly when fuel_flow_mode = 1 (ignored otherwise)", min=0.0),
+        *parameters,
+        Parameter("fuel_flow_mode", None, 0,
+                  "0 = the PI governor sets the fuel flow from the throttle, 1 = fuel_flow_demand does",
+                  type="Integer"),
+        Parameter("max_integration_step", "s", 0.02,
+                  "longest integration sub-step; a communication step is split into equal sub-steps"),
+        Output("net_thrust", "N", "net thrust"),
+        Output("gross_thrust", "N", "gross thrust"),
+        Output("ram_drag", "N", "ram drag"),
+        Output("fuel_flow", "kg/s", "fuel actually burnt"),
+        Output("shaft_speed", "1", "relative speed of the (HP) spool, 1 = design"),
+        Output("shaft_speed_lp", "1", lp),
+        Output("exhaust_gas_temperature", "K", "turbine exit total temperature"),
+        Output("inlet_mass_flow", "kg/s", "inlet mass flow"),
+        Output("tsfc", "kg/(N.s)", "thrust-specific fuel consumption, fuel flow / net thrust"),
+        Output("flameout", "1", "1 while the flame is out (fuel starved), else 0"),
+        Output("spool_speed_demand", "1", "relative speed of the governed spool the throttle demands"),
+    )
+
+
+class _EngineSlave(UnitSlave):
+    role = "Engine"
+    bundle_data = ("data/turbojet.toml", "data/engine_maps",
+                   "data/gas_species.toml")
+    state_attributes = ("_u", "_lit", "_throttle_warned")
+    default_experiment_times = (0.0, 30.0, 0.02)
+    engine_class = Turbojet
+    spec_file = "turbojet.toml"
+    _parameter_names: tuple = ()
+
+    def _params(self) -> dict:
+        return {name: getattr(self, name) for name in self._parameter_names}
+
+    def check(self):
+        problems = []
+        if self.fuel_flow_mode not in _MODES:
+            problems.append(f"fuel_flow_mode must be 0 or 1, not {self.fuel_flow_mode}")
+        if not self.max_integration_step > 0.0:
+            problems.append("max_integration_step must be positive")
+        p = self._params()
+        problems += self.engine_class.problems(p) + control_problems(p)
+        return problems
+
+    def _build(self):
+        self._built_from = (self._params(), self.fuel_flow_mode)
+        try:
+            self._system = _system(self.engine_class, self._params(), self.fuel_flow_mode)
+        except EngineDesignError as exc:
+            raise StepError(f"no engine from these parameters: {exc}") from None
+        except SteadyStateError as exc:
+            raise StepError(f"the designed engine has no steady operating line: {exc}") from None
+
+    def setup(self):
+        self._build()
+        self._throttle_warned = False
+        self._apply_inputs()
+        try:
+            self._system.trim()
+        except SteadyStateError as exc:
+            raise StepError(f"no steady state for the start inputs: {exc}") from None
+        self._u, self._lit = list(self._system.u), self._system.lit
+        self._publish()
+
+    def restored(self):
+        if (self._params(), self.fuel_flow_mode) != getattr(self, "_built_from", None):
+            self._build()
+        self._system.u, self._system.lit = list(self._u), self._lit
+        self._system.inputs = None
+        self._system._f_u = None
+
+    def _apply_inputs(self):
+        throttle = self.throttle
+        if not 0.0 <= throttle <= 1.0:
+            if not self._throttle_warned:
+                self._throttle_warned = True
+                self.warn(f"throttle {throttle:.6g} is outside 0 .. 1; clamped (warned once)")
+            throttle = 0.0 if throttle < 0.0 else 1.0
+        if not 150.0 <= self.ambient_temperature <= 400.0:
+            raise StepError(f"ambient_temperature {self.ambient_temperature:.2f} K is outside the "
+                            "engine model's range 150 .. 400 K")
+        self._system.set_inputs(self.ambient_pressure, self.ambient_temperature, self.mach,
+                                throttle, self.fuel_supply, self.fuel_flow_demand)
+
+    def step(self, current_time, step_size):
+        system = self._system
+        self._apply_inputs()
+        substeps = max(1, math.ceil(step_size / self.max_integration_step - 1e-9))
+        h = step_size / substeps
+        try:
+            for _ in range(substeps):
+                system.step(h)
+        except (FloatingPointError, ZeroDivisionError, ValueError, OverflowError) as exc:
+            raise StepError(f"the engine equations failed: {exc}") from None
+        self._u, self._lit = system.u, system.lit
+        self._publish()
+
+    def _publish(self):
+        (self.net_thrust, self.gross_thrust, self.ram_drag, self.fuel_flow, self.shaft_speed,
+         self.shaft_speed_lp, self.exhaust_gas_temperature, self.inlet_mass_flow) = self._system.outputs()
+        self.tsfc = self.fuel_flow / self.net_thrust if self.net_thrust > 1.0 else 0.0
+        self.flameout = 0.0 if self._system.lit else 1.0
+        self.spool_speed_demand = self._system.demand
+
+
+def _names(spec_file):
+    return tuple(s.name for s in load_specification(spec_file))
+
+
+class TurbojetSlave(_EngineSlave):
+    model_name = "Turbojet"
+    description = ("Single-spool turbojet after Diston ch. 5: component maps, the book's "
+                   "transient dynamics (N, W2, P02, P04, T03), PI fuel control")
+    engine_class = Turbojet
+    spec_file = "turbojet.toml"
+    _parameter_names = _names("turbojet.toml")
+    ports = _ports("turbojet.toml", cruise_start(Turbojet, "turbojet.toml"), "Turbojet")

@@ -1,0 +1,42 @@
+"""The intake: flight condition to engine-face stagnation conditions, and ram drag.
+
+The flow is brought to rest isentropically (a pitot intake with full pressure recovery):
+T01 and P01 from the ambient static conditions and the flight Mach number by Eqs 5.38
+and 5.40 with the dry-air ratio of specific heats at the ambient temperature; the flight
+speed is M a (Eqs 5.30-5.31). Ram drag is the momentum of the captured air, W1 V.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from . import gas
+from .stagnation import speed_of_sound, stagnation_from_static
+
+
+@dataclass(frozen=True)
+class InletConditions:
+    """Engine-face stagnation conditions for one flight condition."""
+
+    ambient_pressure: float     #: P_inf, Pa
+    ambient_temperature: float  #: T_inf, K
+    mach: float                 #: flight Mach number
+    pressure: float             #: P01, Pa
+    temperature: float          #: T01, K
+    enthalpy: float             #: h01 = h(T01) of dry air, J/kg
+    flight_speed: float         #: V, m/s
+
+
+def inlet_conditions(ambient_pressure: float, ambient_temperature: float,
+                     mach: float) -> InletConditions:
+    """Stagnation conditions at the engine face (station 1)."""
+    k = gas.gamma(ambient_temperature, 0.0)
+    p01, t01 = stagnation_from_static(ambient_pressure, ambient_temperature, mach, k)
+    speed = mach * speed_of_sound(ambient_temperature, k, gas.gas_constant(0.0))
+    return InletConditions(ambient_pressure, ambient_temperature, mach, p01, t01,
+                           gas.enthalpy(t01, 0.0), speed)
+
+
+def ram_drag(mass_flow: float, flight_speed: float) -> float:
+    """Momentum drag of the captured air, W1 V (N)."""
+    return mass_flow * flight_speed

@@ -1,0 +1,115 @@
+"""Stiff integration at the communication step: a two-stage Rosenbrock W-method (ROS2).
+
+The engine's pressure and mass-flow states settle in milliseconds while the spools take
+seconds, so an explicit method would need sub-steps of a fraction of a millisecond. ROS2
+(Verwer, Spee, Blom and Hundsdorfer 1999; gamma = 1 + 1/sqrt(2)) is second order for any
+approximation of the Jacobian and L-stable with the exact one:
+
+    (I - gamma h J) k1 = f(y)
+    (I - gamma h J) k2 = f(y + h k1) - 2 k1
+    y+ = y + h (3 k1 + k2) / 2
+
+The Jacobian is estimated by forward differences in scaled states and kept while the
+state stays within ``refresh_distance`` (scaled, max norm) of where it was taken and the
+caller's key (inputs, regime) is unchanged, so a steady engine costs two derivative
+evaluations per step. Everything is plain Python on short lists (no numpy: for 5 to 11
+states list arithmetic is faster than array calls).
+"""
+
+from __future__ import annotations
+
+import math
+
+GAMMA = 1.0 + 1.0 / math.sqrt(2.0)
+
+
+def lu_factor(a):
+    """In-place LU with partial pivoting of a list-of-lists matrix; returns (lu, pivots)."""
+    n = len(a)
+    piv = list(range(n))
+    for k in range(n):
+        p = max(range(k, n), key=lambda i: abs(a[i][k]))
+        if a[p][k] == 0.0:
+            raise ZeroDivisionError("singular iteration matrix")
+        if p != k:
+            a[k], a[p] = a[p], a[k]
+            piv[k], piv[p] = piv[p], piv[k]
+        row_k = a[k]
+        inv = 1.0 / row_k[k]
+        for i in range(k + 1, n):
+            row = a[i]
+            m = row[k] * inv
+            if m != 0.0:
+                row[k] = m
+                for j in range(k + 1, n):
+                    row[j] -= m * row_k[j]
+            else:
+                row[k] = 0.0
+    return a, piv
+
+
+def lu_solve(lu, piv, b):
+    n = len(lu)
+    x = [b[p] for p in piv]
+    for i in range(1, n):
+        row = lu[i]
+        s = x[i]
+        for j in range(i):
+            s -= row[j] * x[j]
+        x[i] = s
+    for i in range(n - 1, -1, -1):
+        row = lu[i]
+        s = x[i]
+        for j in range(i + 1, n):
+            s -= row[j] * x[j]
+        x[i] = s / row[i]
+    return x
+
+
+class Ros2:
+    """ROS2 on ``f(u) -> du/dt`` in scaled states ``u`` (lists of floats)."""
+
+    def __init__(self, f, refresh_distance: float = 0.02, max_age: int = 50):
+        self.f = f
+        self.refresh_distance = refresh_distance
+        self.max_age = max_age
+        self.jacobian_evaluations = 0
+        self.reset()
+
+    def reset(self):
+        self._lu = None
+        self._key = None
+        self._u_j = None
+        self._age = 0
+
+    def jacobian(self, u, f0):
+        n = len(u)
+        cols = []
+        for j in range(n):
+            du = 1e-7 * max(1.0, abs(u[j]))
+            v = list(u)
+            v[j] += du
+            fj = self.f(v)
+            cols.append([(a - b) / du for a, b in zip(fj, f0)])
+        self.jacobian_evaluations += 1
+        return [[cols[j][i] for j in range(n)] for i in range(n)]
+
+    def step(self, u, h, key=None, f0=None):
+        """One step of size ``h`` from ``u``; ``f0`` = f(u) when the caller already has it."""
+        if f0 is None:
+            f0 = self.f(u)
+        if (self._lu is None or key != self._key or self._age >= self.max_age
+                or max(abs(a - b) for a, b in zip(u, self._u_j)) > self.refresh_distance
+                or h != self._h):
+            jac = self.jacobian(u, f0)
+            gh = GAMMA * h
+            n = len(u)
+            m = [[(1.0 if i == j else 0.0) - gh * jac[i][j] for j in range(n)] for i in range(n)]
+            self._lu = lu_factor(m)
+            self._key, self._u_j, self._h, self._age = key, list(u), h, 0
+        self._age += 1
+        lu, piv = self._lu
+        k1 = lu_solve(lu, piv, f0)
+        f1 = self.f([a + h * b for a, b in zip(u, k1)])
+        k2 = lu_solve(lu, piv, [a - 2.0 * b for a, b in zip(f1, k1)])
+        return [a + 0.5 * h * (3.0 * b + c) for a, b, c in zip(u, k1, k2)]

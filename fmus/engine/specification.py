@@ -1,0 +1,62 @@
+"""Engine specifications as data: ``fmus/data/turbojet.toml`` and ``turbofan.toml``.
+
+Each entry ``name = { value, unit, description }`` (any section) is one parameter of the
+engine FMU of the same name; :func:`load_specification` returns them in file order.
+"""
+
+from __future__ import annotations
+
+import tomllib
+from dataclasses import dataclass
+from pathlib import Path
+
+DATA_DIR = Path(__file__).resolve().parent.parent / "data"
+
+
+class EngineDesignError(ValueError):
+    """Parameters that make no engine; the message names the parameter(s)."""
+
+
+@dataclass(frozen=True)
+class ParameterSpec:
+    name: str
+    value: float | str
+    unit: str | None
+    description: str
+    section: str
+
+
+def load_specification(filename: str) -> list[ParameterSpec]:
+    with open(DATA_DIR / filename, "rb") as file:
+        doc = tomllib.load(file)
+    specs = []
+    for section, entries in doc.items():
+        for name, entry in entries.items():
+            if isinstance(entry, dict) and "value" in entry:
+                value = entry["value"]
+                value = value if isinstance(value, str) else float(value)
+                specs.append(ParameterSpec(name, value, entry.get("unit"), entry["description"], section))
+    return specs
+
+
+def defaults(filename: str) -> dict:
+    """name -> default value of every parameter of a specification file."""
+    return {spec.name: spec.value for spec in load_specification(filename)}
+
+
+def common_problems(p: dict, ratios=(), efficiencies=(), losses=(), positive=()) -> list[str]:
+    """Problems of the parameter values ``p`` that make no engine, each naming its parameter."""
+    problems = []
+    for name in ratios:
+        if not p[name] > 1.0:
+            problems.append(f"{name} = {p[name]:.6g} must exceed 1 (no compression)")
+    for name in efficiencies:
+        if not 0.0 < p[name] <= 1.0:
+            problems.append(f"{name} = {p[name]:.6g} must lie in (0, 1]")
+    for name in losses:
+        if not 0.0 < p[name] <= 1.0:
+            problems.append(f"{name} = {p[name]:.6g} must lie in (0, 1] (a pressure loss)")
+    for name in positive:
+        if not p[name] > 0.0:
+            problems.append(f"{name} = {p[name]:.6g} must be positive")
+    return problems
