@@ -63,7 +63,7 @@ def _read(path: Path) -> dict:
         return tomllib.load(file)
 
 
-def _species_polynomials(name: str, entry: dict, r0: float) -> tuple:
+def _species_polynomials(name: str, entry: dict, r0: float, source: str) -> tuple:
     """(t_mid, low, high) per kg of the species: cp coefficients times R, then h and phi constants.
 
     Each range is (c0, c1, c2, c3, c4, h0, s0) with cp = c0 + c1 T + ... + c4 T^4 (J/(kg K)),
@@ -72,13 +72,13 @@ def _species_polynomials(name: str, entry: dict, r0: float) -> tuple:
     """
     try:
         mu = float(entry["molecular_mass"])
-        t_low, t_mid, _t_high = (float(t) for t in entry["temperature_ranges"])
+        _t_low, t_mid, _t_high = (float(t) for t in entry["temperature_ranges"])
         low = [float(a) for a in entry["low"]]
         high = [float(a) for a in entry["high"]]
     except (KeyError, TypeError, ValueError) as error:
-        raise ValueError(f"{DATA_FILE.name}: species {name}: {error!r}") from None
-    if len(low) != 7 or len(high) != 7 or mu <= 0.0:
-        raise ValueError(f"{DATA_FILE.name}: species {name}: 7 coefficients per range and "
+        raise ValueError(f"{source}: species {name}: {error!r}") from None
+    if len(low) != 7 or len(high) != 7 or not mu > 0.0:
+        raise ValueError(f"{source}: species {name}: 7 coefficients per range and "
                          "a positive molecular_mass are required")
     r = r0 / mu
 
@@ -103,11 +103,11 @@ def _poly_phi(c, t):
     return c[0] * math.log(t) + t * (c[1] + t * (c[2] / 2 + t * (c[3] / 3 + t * c[4] / 4))) + c[6]
 
 
-def _combine(parts: list[tuple[float, tuple]]) -> tuple:
+def _combine(parts: list[tuple[float, tuple]], source: str) -> tuple:
     """Weighted sum of species polynomials (all must join at the same t_mid)."""
     t_mids = {t_mid for _, (t_mid, _, _) in parts}
     if len(t_mids) != 1:
-        raise ValueError(f"{DATA_FILE.name}: species must share one middle temperature, "
+        raise ValueError(f"{source}: species must share one middle temperature, "
                          f"got {sorted(t_mids)}")
     low = [sum(w * p[1][k] for w, p in parts) for k in range(7)]
     high = [sum(w * p[2][k] for w, p in parts) for k in range(7)]
@@ -122,15 +122,23 @@ def _horner_form(c):
 
 
 def _load(path: Path = DATA_FILE):
-    document = _read(path)
+    """The per-kg components and constants of a gas data file (errors name file and entry)."""
+    try:
+        return _build(_read(path), path.name)
+    except KeyError as error:
+        raise ValueError(f"{path.name}: missing entry {error}") from None
+
+
+def _build(document: dict, source: str) -> dict:
     r0 = float(document["universal_gas_constant"])
     species_data = document["species"]
-    species = {name: _species_polynomials(name, entry, r0) for name, entry in species_data.items()}
+    species = {name: _species_polynomials(name, entry, r0, source)
+               for name, entry in species_data.items()}
     mu = {name: float(entry["molecular_mass"]) for name, entry in species_data.items()}
 
     def known(name, where):
         if name not in species:
-            raise ValueError(f"{path.name}: {where} names unknown species {name!r}")
+            raise ValueError(f"{source}: {where} names unknown species {name!r}")
         return name
 
     # Dry air (Table 5.5): mole fractions -> mass fractions (5.118)
@@ -148,12 +156,12 @@ def _load(path: Path = DATA_FILE):
     burnt_mass = {n: v * mu[n] / fuel_mu for n, v in per_mole.items()}
     oxidiser = [n for n, v in per_mole.items() if v < 0.0]
     if len(oxidiser) != 1:
-        raise ValueError(f"{path.name}: fuel.products_per_mole must consume exactly one species")
+        raise ValueError(f"{source}: fuel.products_per_mole must consume exactly one species")
     far_stoichiometric = air_mass[oxidiser[0]] / -burnt_mass[oxidiser[0]]
     unburnt = known(fuel["unburnt_species"], "fuel.unburnt_species")
 
     def component(mass):
-        return _combine([(m, species[n]) for n, m in mass.items()])
+        return _combine([(m, species[n]) for n, m in mass.items()], source)
 
     return {
         "r0": r0,

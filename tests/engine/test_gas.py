@@ -15,7 +15,9 @@ Two Cantera references, used only here:
 
 from __future__ import annotations
 
+import importlib
 import math
+import tomllib
 
 import cantera as ct
 import pytest
@@ -423,3 +425,77 @@ def test_dissociation_boundary_by_hand():
 def test_bad_input_is_refused_with_the_quantity_named(call, word):
     with pytest.raises(ValueError, match=word):
         call()
+
+
+# --------------------------------------------------------------------------------------
+# The data file
+
+def test_module_rebuilt_from_its_data_file_reproduces_the_reference_values():
+    # the data are read at import (as when an FMU instance imports the module): rebuilding
+    # the module must give Table 5.5, the stoichiometry and Cantera's values on the same data
+    fresh = importlib.reload(gas)
+    assert fresh.AIR_MOLECULAR_MASS == pytest.approx(28.964983, rel=1e-7)
+    assert fresh.UNIVERSAL_GAS_CONSTANT == 8314.510
+    assert fresh.FUEL_MOLECULAR_MASS == pytest.approx(44.0098 + 18.01528 - 1.5 * 31.9988,
+                                                      rel=1e-12)
+    assert fresh.FAR_STOICHIOMETRIC == pytest.approx(0.0676242, rel=1e-5)
+    assert fresh.HEATING_VALUE_REFERENCE_TEMPERATURE == 298.15
+    for t, far in [(250.0, 0.0), (700.0, 0.02), (1000.0, 0.03), (1400.0, 0.05), (1900.0, 0.09)]:
+        reference = _state(_nasa, t, far)
+        assert fresh.cp(t, far) == pytest.approx(reference["cp"], rel=CONSTANTS_TOLERANCE)
+        assert fresh.enthalpy(t, far) == pytest.approx(reference["dh"], rel=CONSTANTS_TOLERANCE)
+        assert fresh.entropy_function(t, far) == pytest.approx(reference["phi"],
+                                                               rel=CONSTANTS_TOLERANCE)
+        assert fresh.gas_constant(far) == pytest.approx(reference["R"], rel=CONSTANTS_TOLERANCE)
+    # h and phi continuous where the two ranges of the fits join (1000 K)
+    # (the fits' own jumps: 5e-4 J/kg and 1e-5 J/(kg K) for air; the slopes over 1e-9 K
+    # contribute 1e-6 and 1e-9)
+    for far in (0.0, 0.05, 0.1):
+        assert fresh.enthalpy(1000.0 - 1e-9, far) == pytest.approx(fresh.enthalpy(1000.0, far),
+                                                                   abs=1e-4)
+        assert fresh.entropy_function(1000.0 - 1e-9, far) == \
+            pytest.approx(fresh.entropy_function(1000.0, far), abs=1e-7)
+
+
+def _broken_data(tmp_path, change):
+    document = tomllib.loads(gas.DATA_FILE.read_text())
+    change(document)
+    lines = [f"{key} = {document[key]}" for key in
+             ("universal_gas_constant", "heating_value_reference_temperature") if key in document]
+    lines.append("[air.mole_fractions]")
+    lines += [f'"{n}" = {x}' for n, x in document["air"]["mole_fractions"].items()]
+    fuel = document["fuel"]
+    products = ", ".join(f'"{n}" = {v}' for n, v in fuel["products_per_mole"].items())
+    lines += ["[fuel]", f'unburnt_species = "{fuel["unburnt_species"]}"',
+              f"products_per_mole = {{ {products} }}"]
+    for name, entry in document["species"].items():
+        lines.append(f'[species."{name}"]')
+        lines += [f"{key} = {value!r}" for key, value in entry.items() if key != "note"]
+    path = tmp_path / "broken_gas.toml"
+    path.write_text("\n".join(lines) + "\n")
+    return path
+
+
+@pytest.mark.parametrize("change, words", [
+    (lambda d: d["air"]["mole_fractions"].update(Xe=1e-6), "unknown species 'Xe'"),
+    (lambda d: d["fuel"].update(unburnt_species="C8H18"), "unknown species 'C8H18'"),
+    (lambda d: d["fuel"]["products_per_mole"].update(N2=-0.1), "exactly one species"),
+    (lambda d: d["species"]["CO2"].update(low=[1.0, 2.0]), "species CO2: 7 coefficients"),
+    (lambda d: d["species"]["Ne"].update(molecular_mass=0.0), "species Ne: 7 coefficients"),
+    (lambda d: d["species"]["O2"].pop("high"), "species O2: KeyError"),
+    (lambda d: d["species"]["Ar"].update(temperature_ranges=[200.0, 1200.0, 6000.0]),
+     "one middle temperature"),
+    (lambda d: d.pop("universal_gas_constant"), "missing entry 'universal_gas_constant'"),
+])
+def test_a_broken_data_file_is_refused_naming_the_file_and_entry(tmp_path, change, words):
+    path = _broken_data(tmp_path, change)
+    with pytest.raises(ValueError, match="broken_gas.toml") as error:
+        gas._load(path)
+    assert words in str(error.value)
+
+
+def test_the_data_file_written_back_unchanged_loads_to_the_same_values(tmp_path):
+    # guards the helper above: an unchanged copy must give the module's own data
+    loaded = gas._load(_broken_data(tmp_path, lambda d: None))
+    assert loaded["components"] == (gas._AIR, gas._BURNT, gas._UNBURNT)
+    assert loaded["far_stoichiometric"] == gas.FAR_STOICHIOMETRIC
