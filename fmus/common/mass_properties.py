@@ -10,6 +10,7 @@ the Environment*, Vol. 2 (Wiley 2024), section 6:
   I_xx = sum [I_xx,i + m_i ((y_i - y)^2 + (z_i - z)^2)], likewise I_yy, I_zz
 * products of inertia (6.76): I_xy = sum [I_xy,i + m_i (x_i - x)(y_i - y)], likewise
   I_xz, I_yz, where a product is defined as I_xy = integral of x y dm
+* a change of frame (6.68, 6.71): p0 = r01 + R01 p1, J0 = R01 J1 R10
 * the inertia tensor (6.79): J = [[Ixx, -Ixy, -Ixz], [-Ixy, Iyy, -Iyz], [-Ixz, -Iyz, Izz]]
 
 Axes are body axes (x forward, y starboard, z down); each component's inertia is about
@@ -119,6 +120,19 @@ def add(a: MassProperties, b: MassProperties) -> MassProperties:
                           izz_a + izz_b + mu * (dx * dx + dy * dy),
                           ixy_a + ixy_b + mu * dx * dy, ixz_a + ixz_b + mu * dx * dz,
                           iyz_a + iyz_b + mu * dy * dz)
+
+
+def transformed(mp: MassProperties, rotation, origin=(0.0, 0.0, 0.0)) -> MassProperties:
+    """The same body seen from frame 0 when ``rotation`` R_01 turns frame-1 vectors into
+    frame 0 and frame 1's origin lies at ``origin`` in frame 0: the CG p0 = r01 + R01 p1
+    (6.71) and the inertia about the CG J0 = R01 J1 R10 (6.68)."""
+    r = rotation
+    p = mp.cg
+    cg = [origin[i] + r[i][0] * p[0] + r[i][1] * p[1] + r[i][2] * p[2] for i in range(3)]
+    j = mp.tensor()
+    rj = [[sum(r[i][k] * j[k][m] for k in range(3)) for m in range(3)] for i in range(3)]
+    t = [[sum(rj[i][k] * r[m][k] for k in range(3)) for m in range(3)] for i in range(3)]
+    return MassProperties(mp.mass, *cg, t[0][0], t[1][1], t[2][2], -t[0][1], -t[0][2], -t[1][2])
 
 
 def remove(total: MassProperties, part: MassProperties) -> MassProperties:

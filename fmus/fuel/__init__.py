@@ -1,0 +1,1 @@
+"""FuelSystem unit: polyhedral tanks, the fuel plane, exact mass properties, burn sequence."""
