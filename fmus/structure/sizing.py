@@ -1,5 +1,9 @@
 """How the shipped aircraft structures were made (run: ``python -m fmus.structure.sizing``).
 
+``python -m fmus.structure.sizing --loads`` prints the Airframe's trimmed cruise loads, the
+lines of ``[structure.cruise_loads]`` in the aircraft data (refresh them when the airframe
+changes; a test compares them with a built Airframe.fmu).
+
 Writes ``fmus/data/structures/wing_fuselage_5.toml``, ``wing_fuselage_9.toml`` and
 ``aircraft_18.toml`` (Figures 6.3, 6.4, 6.5 of the book) from the one aircraft definition
 (``fmus/data/generic_transport.toml``, ``../shared/generic-transport.md``). Masses and
@@ -410,7 +414,31 @@ def write_all(folder: Path = STRUCTURES) -> dict:
     return report
 
 
+def airframe_cruise_loads() -> dict:
+    """The Airframe's load outputs at t = 0 (trimmed at its default condition), read from a
+    freshly built Airframe.fmu: the start values of [structure.cruise_loads]."""
+    import tempfile
+
+    from orchestrator.fmu import FmuInstance
+
+    from ..toolkit.build import build_fmu
+    from .fmu import _INPUTS
+
+    with tempfile.TemporaryDirectory() as folder:
+        instance = FmuInstance(build_fmu("fmus.airframe.fmu:AirframeSlave", folder), "airframe")
+        instance.initialize()
+        values = dict(zip(_INPUTS, instance.get(*_INPUTS)))
+        instance.free()
+    return values
+
+
 if __name__ == "__main__":
+    import sys
+
+    if "--loads" in sys.argv:   # the lines of [structure.cruise_loads]
+        for name, value in airframe_cruise_loads().items():
+            print(f"{name} = {value!r}")
+        raise SystemExit(0)
     for name, frequencies in write_all().items():
         print(name)
         for mode, f in frequencies.items():

@@ -1,0 +1,192 @@
+"""Structure.fmu: the thin FMI adapter over the modal structure (ports: interfaces.md).
+
+At initialisation the unit reads the structure the ``components`` parameter selects
+(``fmus/data/structures``), forms its modes, keeps the lowest ``retained_modes`` elastic
+ones and starts them in static equilibrium under the load inputs, whose start values are
+the Airframe's trimmed cruise loads (``[structure.cruise_loads]`` of the aircraft data), so
+a coupled run starts without a jolt. Each ``doStep`` holds the inputs and advances the
+modes exactly (``modal_dynamics.py``): one matrix-vector product gives the next modal
+state and every output.
+"""
+
+from __future__ import annotations
+
+import math
+import tomllib
+from operator import attrgetter
+
+import numpy as np
+
+from ..toolkit import Input, Output, Parameter, PortTable, StepError, UnitSlave
+from .components import STRUCTURES, StructureDataError, structure_from_dict
+from .modal_dynamics import ModalModel
+from .modes import ModesError
+
+with open(STRUCTURES.parent / "generic_transport.toml", "rb") as _file:
+    _AIRCRAFT = tomllib.load(_file)["structure"]
+_CRUISE = _AIRCRAFT["cruise_loads"]
+#: the ``components`` parameter: the book's Figures 6.2-6.5
+MODELS = {3: "three_component", 5: "wing_fuselage_5", 9: "wing_fuselage_9", 18: "aircraft_18"}
+_DEFAULT_COMPONENTS = {name: n for n, name in MODELS.items()}[_AIRCRAFT["model"]]
+
+
+def read_documents(folder=STRUCTURES) -> dict:
+    """The parsed data files of MODELS, read once at import: the FMU's resource folder may
+    be gone when a later instance in the same process builds its model."""
+    documents = {}
+    for name in MODELS.values():
+        with open(folder / f"{name}.toml", "rb") as file:
+            documents[name] = tomllib.load(file)
+    return documents
+
+
+_DOCUMENTS = read_documents()
+MAX_MODES = 20   #: modal_coordinate_k / mode_frequency_k ports
+_LOADS = (("load_wing_stbd_fz", "N", "aerodynamic force on the starboard wing, body z"),
+          ("load_wing_port_fz", "N", "aerodynamic force on the port wing, body z"),
+          ("load_htail_fz", "N", "aerodynamic force on the horizontal tail, body z"),
+          ("load_fin_fy", "N", "aerodynamic force on the fin, body y"),
+          ("load_wing_stbd_my", "N.m",
+           "aerodynamic pitching moment of the starboard wing about its elastic axis"),
+          ("load_wing_port_my", "N.m",
+           "aerodynamic pitching moment of the port wing about its elastic axis"),
+          ("thrust_1", "N", "engine 1 thrust at its mount, along body x"),
+          ("thrust_2", "N", "engine 2 thrust at its mount, along body x"))
+_INPUTS = tuple(name for name, _, _ in _LOADS)
+_DEFLECTIONS = (
+    ("wing_tip_deflection_stbd", "m", "elastic vertical deflection at the starboard tip, positive up"),
+    ("wing_tip_deflection_port", "m", "elastic vertical deflection at the port tip, positive up"),
+    ("wing_twist_stbd", "rad", "elastic twist at the starboard tip, positive nose up"),
+    ("wing_twist_port", "rad", "elastic twist at the port tip, positive nose up"),
+    ("htail_tip_deflection", "m", "elastic deflection at the horizontal tail tip, positive up"))
+_OUTPUTS = tuple(name for name, _, _ in _DEFLECTIONS)
+_ACCELERATION = "pilot_accel_z"
+_inputs_of = attrgetter(*_INPUTS)
+_parameters_of = attrgetter("components", "retained_modes", "damping_ratio")
+_models: dict = {}
+
+
+def modal_model(components: int, retained: int, damping_ratio: float) -> ModalModel:
+    """The modal model of a parameter set (shared by the instances of a process)."""
+    key = (components, retained, damping_ratio)
+    if key not in _models:
+        name = MODELS[components]
+        try:
+            structure = structure_from_dict(_DOCUMENTS[name], name)
+        except StructureDataError as exc:
+            raise StructureDataError(f"structure file {name}.toml: {exc}") from None
+        _models[key] = ModalModel(structure, retained, damping_ratio, _INPUTS, _OUTPUTS,
+                                  (_ACCELERATION,))
+    return _models[key]
+
+
+def _ports() -> PortTable:
+    return PortTable(
+        *(Input(name, unit, float(_CRUISE[name]), f"{text} (start: the trimmed cruise load)")
+          for name, unit, text in _LOADS),
+        Parameter("components", None, _DEFAULT_COMPONENTS,
+                  "structural model: 3 = Figure 6.2, 5 and 9 = wing-fuselage Figures 6.3 and "
+                  "6.4, 18 = the whole aircraft of Figure 6.5", type="Integer"),
+        Parameter("retained_modes", None, MAX_MODES,
+                  f"number of lowest elastic modes integrated (0 .. {MAX_MODES}, at most the "
+                  "model's elastic DOFs)", type="Integer", min=0, max=MAX_MODES),
+        Parameter("damping_ratio", "1", float(_AIRCRAFT["damping_ratio"]),
+                  "modal damping as a fraction of critical (6.52)", min=0.0, max=0.99),
+        *(Output(name, unit, text) for name, unit, text in _DEFLECTIONS),
+        *(Output(f"modal_coordinate_{k}", "1",
+                 f"modal coordinate of retained elastic mode {k} (mass-normalised shape; "
+                 "0 when not retained)") for k in range(1, MAX_MODES + 1)),
+        *(Output(f"mode_frequency_{k}", "Hz",
+                 f"undamped natural frequency of retained elastic mode {k} (0 when not retained)",
+                 initial_depends_on=("components", "retained_modes"))
+          for k in range(1, MAX_MODES + 1)),
+        Output(_ACCELERATION, "m/s2",
+               "elastic part of the vertical acceleration at the pilot station (body z, down)",
+               depends_on=_INPUTS),
+    )
+
+
+class StructureSlave(UnitSlave):
+    model_name = "Structure"
+    description = ("Elastic structure of the generic twin jet transport: the book's inertia "
+                   "coupling of rigid components, normal modes, exact modal dynamics under the loads")
+    role = "Structure"
+    ports = _ports()
+    bundle_data = ("data/generic_transport.toml", "data/structures")
+    state_attributes = ("_state",)
+    default_experiment_times = (0.0, 10.0, 0.02)
+
+    def check(self):
+        problems = []
+        if self.components not in MODELS:
+            problems.append(f"components = {self.components}: one of {sorted(MODELS)}")
+        if not 0 <= self.retained_modes <= MAX_MODES:
+            problems.append(f"retained_modes = {self.retained_modes}: 0 .. {MAX_MODES} "
+                            "(the modal_coordinate ports)")
+        if not 0.0 <= self.damping_ratio < 1.0:
+            problems.append(f"damping_ratio = {self.damping_ratio}: 0 .. 1 (exclusive)")
+        if not problems:
+            try:
+                modal_model(*_parameters_of(self))
+            except (StructureDataError, ModesError) as exc:
+                problems.append(str(exc))
+        return problems
+
+    def _build(self):
+        self._built_from = _parameters_of(self)
+        self._model = model = modal_model(*self._built_from)
+        r = model.retained
+        self._h = None
+        self._z = np.zeros(2 * r + len(_INPUTS))
+        self._rates = slice(0, 2 * r)
+        # the fused step's rows: u (published), u' (kept), deflections, acceleration
+        self._names = ([f"modal_coordinate_{k}" for k in range(1, r + 1)]
+                       + [f"_rate_{k}" for k in range(1, r + 1)]
+                       + list(_OUTPUTS) + [_ACCELERATION])
+
+    def setup(self):
+        self._build()
+        model = self._model
+        frequencies = model.frequencies_hz.tolist()
+        for k in range(1, MAX_MODES + 1):
+            setattr(self, f"mode_frequency_{k}", frequencies[k - 1] if k <= model.retained else 0.0)
+            setattr(self, f"modal_coordinate_{k}", 0.0)
+        self._state = model.static_state(_inputs_of(self))
+        self._publish_state()
+
+    def restored(self):
+        self._published_inputs = None
+        if _parameters_of(self) != self._built_from:
+            self._build()
+
+    def step(self, current_time, step_size):
+        if step_size != self._h:
+            self._k = self._model.step_matrix(step_size)
+            self._h = step_size
+        z = self._z
+        z[self._rates] = self._state
+        inputs = _inputs_of(self)
+        z[self._rates.stop:] = inputs
+        out = self._k @ z
+        values = out.tolist()
+        if not math.isfinite(math.fsum(values)):
+            raise StepError("the modal state is not finite (inputs beyond float range)")
+        self._state = out[self._rates]
+        self._published_inputs = inputs
+        self.__dict__.update(zip(self._names, values))
+
+    def update(self):
+        """pilot_accel_z for inputs set since the last step (toolkit hook)."""
+        inputs = _inputs_of(self)
+        if inputs == self._published_inputs:
+            return
+        self._published_inputs = inputs
+        self.pilot_accel_z = float(self._model.acceleration_values(self._state, _inputs_of(self))[0])
+
+    def _publish_state(self):
+        model, state, inputs = self._model, self._state, _inputs_of(self)
+        self._published_inputs = inputs
+        r = model.retained
+        values = (state[:r].tolist() + state[r:].tolist() + model.output_values(state).tolist()
+                  + model.acceleration_values(state, inputs).tolist())
+        self.__dict__.update(zip(self._names, values))

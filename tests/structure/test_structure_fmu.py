@@ -1,0 +1,141 @@
+"""Structure.fmu: start in equilibrium under the Airframe's trimmed loads, dynamics, bad input."""
+
+from __future__ import annotations
+
+import shutil
+
+import numpy as np
+import pytest
+from fmpy.fmi1 import FMICallException
+
+from fmus.structure import fmu as structure_fmu
+from fmus.structure.components import load_structure
+from fmus.structure.modal_dynamics import ModalModel
+from helpers import new_instance
+
+LOADS = structure_fmu._INPUTS
+OUTPUTS = structure_fmu._OUTPUTS
+
+
+def started(built, **integers):
+    instance = new_instance(built("Structure"), "structure")
+    instance.slave.setupExperiment(startTime=0.0)
+    instance.slave.enterInitializationMode()
+    for name, value in integers.items():
+        instance.slave.setInteger(instance.vr(name), [value])
+    instance.slave.exitInitializationMode()
+    return instance
+
+
+def test_load_inputs_start_at_the_airframe_s_trimmed_cruise_loads(built):
+    airframe = new_instance(built("Airframe"), "airframe")
+    airframe.initialize()
+    trimmed = airframe.get(*LOADS)
+    airframe.free()
+    structure = new_instance(built("Structure"), "structure")
+    starts = {v.name: float(v.start) for v in structure.model_description.modelVariables
+              if v.name in LOADS}
+    structure.free()
+    assert [starts[name] for name in LOADS] == pytest.approx(trimmed, rel=1e-12, abs=1e-9)
+    assert trimmed[0] < -4.0e5     # the wing halves carry the weight: lift up, body z down
+
+
+def test_starts_in_static_equilibrium_without_a_jolt(built):
+    # a consistency check (the FMU holding its own equilibrium), not a validation
+    instance = started(built)
+    names = list(OUTPUTS) + [f"modal_coordinate_{k}" for k in range(1, 21)] + ["pilot_accel_z"]
+    first = instance.get(*names)
+    for k in range(50):
+        instance.slave.doStep(k * 0.02, 0.02)
+    assert instance.get(*names) == pytest.approx(first, rel=1e-9, abs=1e-12)
+    tip_s, tip_p, twist_s, twist_p, _ = first[:5]
+    assert tip_s > 0.1 and tip_s == pytest.approx(tip_p)   # 1 g of lift bends the wings up
+    assert abs(first[-1]) < 1e-9                           # no acceleration at the pilot
+    instance.free()
+
+
+def test_outputs_follow_the_physics_model_under_a_gust_load(built):
+    model = ModalModel(load_structure("aircraft_18"), 20, 0.01, LOADS, OUTPUTS, ("pilot_accel_z",))
+    instance = started(built)
+    x = np.array(instance.get(*LOADS))
+    state = model.static_state(x)
+    gust = x.copy()
+    gust[0] *= 1.2                  # 20 % more lift on the starboard wing, held
+    instance.set(load_wing_stbd_fz=float(gust[0]))
+    for k in range(25):
+        instance.slave.doStep(k * 0.02, 0.02)
+        state = model.step(state, gust, 0.02)
+    got = instance.get(*OUTPUTS, *(f"modal_coordinate_{k}" for k in range(1, 21)))
+    expected = list(model.output_values(state)) + list(state[:20])
+    assert got == pytest.approx(expected, rel=1e-9, abs=1e-12)
+    accel = instance.get("pilot_accel_z")[0]
+    assert accel == pytest.approx(model.acceleration_values(state, gust)[0], rel=1e-6, abs=1e-12)
+    # one 1000 s step lands on the static deflection of the new load (exact, any step
+    # size; the slowest mode decays by exp(-zeta w h) = exp(-113))
+    instance.slave.doStep(0.5, 1000.0)
+    settled = instance.get(*OUTPUTS)
+    assert settled == pytest.approx(list(model.output_values(model.static_state(gust))), rel=1e-6)
+    # the mean tip deflection rises with the symmetric half of the extra lift
+    start = model.output_values(model.static_state(x))
+    assert settled[0] + settled[1] > start[0] + start[1]
+    instance.free()
+
+
+def test_mode_frequencies_are_the_model_s_and_start_with_wing_bending(built):
+    instance = started(built)
+    frequencies = instance.get(*(f"mode_frequency_{k}" for k in range(1, 21)))
+    model = ModalModel(load_structure("aircraft_18"), 20)
+    assert frequencies == pytest.approx(list(model.frequencies_hz), rel=1e-12)
+    assert frequencies[0] == pytest.approx(1.8, rel=0.01)
+    instance.free()
+    fewer = started(built, retained_modes=4, components=9)
+    values = fewer.get(*(f"mode_frequency_{k}" for k in range(1, 21)),
+                       *(f"modal_coordinate_{k}" for k in range(5, 21)))
+    assert all(v > 0 for v in values[:4]) and not any(values[4:])
+    fewer.slave.doStep(0.0, 0.02)
+    fewer.free()
+
+
+@pytest.mark.parametrize("integers, message", [
+    (dict(components=5), "retained_modes = 20: the structure has 8 elastic modes"),
+    (dict(components=7), "components = 7"),
+    (dict(retained_modes=25), "retained_modes = 25"),
+])
+def test_bad_parameters_fail_initialisation_naming_the_parameter(built, integers, message):
+    instance = started(built, **integers)
+    with pytest.raises(FMICallException):
+        instance.slave.doStep(0.0, 0.02)
+    assert any(message in m.text for m in instance.messages if m.status == 3), \
+        [m.text for m in instance.messages]
+    instance.free()
+
+
+def test_non_finite_thrust_is_refused_naming_the_port(built):
+    instance = started(built)
+    instance.set(thrust_2=float("nan"))
+    with pytest.raises(FMICallException):
+        instance.slave.doStep(0.0, 0.02)
+    assert any("thrust_2" in m.text for m in instance.messages if m.status == 3)
+    instance.free()
+
+
+def test_bad_structure_data_fails_initialisation_naming_the_component(tmp_path, monkeypatch):
+    for name in structure_fmu.MODELS.values():
+        shutil.copy(structure_fmu.STRUCTURES / f"{name}.toml", tmp_path)
+    path = tmp_path / "aircraft_18.toml"
+    text = path.read_text()
+    path.write_text(text.replace('name = "N"\nlabel = "TAILPLANE BOX"\ngroup = "tailplane box"\n'
+                                 'parent = "B"\nposition = [-2.0, 0.0, -1.0]\nrotations = []\n'
+                                 'mass = 300.0', 'name = "N"\nlabel = "TAILPLANE BOX"\n'
+                                 'group = "tailplane box"\nparent = "B"\n'
+                                 'position = [-2.0, 0.0, -1.0]\nrotations = []\nmass = -300.0'))
+    assert "mass = -300.0" in path.read_text()
+    monkeypatch.setattr(structure_fmu, "_DOCUMENTS", structure_fmu.read_documents(tmp_path))
+    monkeypatch.setattr(structure_fmu, "_models", {})
+    slave = structure_fmu.StructureSlave(instance_name="bad")
+    slave.setup_experiment(0.0)
+    slave.enter_initialization_mode()
+    slave.exit_initialization_mode()
+    assert slave.do_step(0.0, 0.02) is False
+    text = " ".join(m.msg for m in slave.log_queue)
+    assert "aircraft_18.toml: component 'N': mass data not positive definite" in text
