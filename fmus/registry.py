@@ -7,13 +7,11 @@ UNITS: dict[str, str] = {
     "Airframe": "fmus.airframe.fmu:AirframeSlave",
     "Turbojet": "fmus.engine.fmu:TurbojetSlave",
     "FlightControl": "fmus.flight_control.fmu:FlightControlSlave",
-    "FuelSystem": "fmus.fuel.fmu:FuelSystemSlave",
     "Structure": "fmus.structure.fmu:StructureSlave",
 }
 
 #: modules with a ``register(subparsers)`` adding a unit's ``aerofmu <unit> ...`` analyses
 ANALYSIS_COMMANDS: tuple[str, ...] = (
     "fmus.airframe.cli",
-    "fmus.fuel.cli",
     "fmus.flight_control.cli",
 )
