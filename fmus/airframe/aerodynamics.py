@@ -5,10 +5,17 @@ the equations of motion.
 
 Longitudinal (wings level, about the CG; lift normal to the airspeed, arms along body x):
 
-* wing-body lift   L_WB = q S_W [a_WB (alpha - alpha_0) + C_L,F delta_F]
-                         + (q S_W / 2) a_WB k_twist (theta_stbd + theta_port)         (4.46)
+* wing-body lift   L_WB = q S_W k_M [a_WB (alpha - alpha_0) + C_L,F delta_F]
+                         + (q S_W / 2) k_M a_WB k_twist (theta_stbd + theta_port)     (4.46)
+* compressibility  k_M = sqrt(1 - (M_ref cos L)^2) / sqrt(1 - (M cos L)^2): the
+                   Prandtl-Glauert factor on the Mach number normal to the quarter-chord
+                   line (simple sweep theory), relative to the Mach number M_ref at which
+                   the data's lift slopes hold (``lift_slope_mach``, the design cruise).
+                   It scales the wing-body lift coefficient and the tail and fin lift
+                   slopes alike (the tail's own sweep is not in the data); C_M0 and the
+                   lateral wing-body derivatives are held.
 * downwash         epsilon = epsilon_0 + epsilon_alpha alpha + epsilon_delta delta_F   (4.114)
-* tail lift        L_T = q S_T a_T alpha_T,
+* tail lift        L_T = q S_T k_M a_T alpha_T,
                    alpha_T = alpha + delta_T - epsilon + q l_T / V + epsilon_alpha alpha_dot l_T / V
                    (tail/elevator angle delta_T, pitch-rate and downwash-lag terms)     (4.47)
 * drag             D = q S_W [C_D0 + K_D C_L,WB^2 + C_D,wave + C_D,F delta_F^2]
@@ -26,7 +33,7 @@ Lateral (1.5.4, and for the 6-DOF model the sideslip, yaw and rudder terms):
 * rolling moment of the wing  q S b [C_l,xi xi + C_l,p p' + C_l,beta beta + C_l,r r'],
   p' = p b / (2V), r' = r b / (2V), plus the asymmetric elastic twist
 * fin: local sideslip beta_F = beta + (r x_F - p z_F) / V (arms from the CG), side force
-  Y_F = q S_F a_F (tau_R zeta - beta_F); it gives weathercock stability, yaw damping,
+  Y_F = q S_F k_M a_F (tau_R zeta - beta_F); it gives weathercock stability, yaw damping,
   roll damping and a dihedral contribution through its arms
 * fuselage side force C_Y,beta and (destabilising) yawing moment C_n,beta; wing yawing
   moments C_n,p, C_n,r and adverse aileron yaw C_n,xi
@@ -73,6 +80,11 @@ class Aerodynamics:
         self.eps_flap = v["flap_downwash"]
         sweep = v["wing_sweep"]
         cos_sweep = math.cos(sweep)
+        self._cos2_sweep = cos_sweep * cos_sweep
+        reference = v["lift_slope_mach"] * cos_sweep
+        if not 0.0 <= reference < 1.0:
+            raise ValueError(f"lift_slope_mach {v['lift_slope_mach']} must lie in 0 .. 1")
+        self._beta_reference = math.sqrt(1.0 - reference * reference)
         self.korn_mach = (v["korn_factor"] / cos_sweep
                           - v["wing_thickness_ratio"] / cos_sweep ** 2 - KORN_CREEP)
         self.korn_cl = 1.0 / (10.0 * cos_sweep ** 3)
@@ -131,6 +143,17 @@ class Aerodynamics:
         self._fin_z = self.z_f - z_cg
 
     # ------------------------------------------------------------------ building blocks
+    def compressibility(self, mach: float) -> float:
+        """Prandtl-Glauert factor k_M of the lift slopes at ``mach`` (1 at lift_slope_mach).
+
+        Subsonic only: the Mach number normal to the sweep stays below 1 for M < 1 /cos L.
+        """
+        return self._beta_reference / math.sqrt(1.0 - mach * mach * self._cos2_sweep)
+
+    def lift_slope(self, mach: float) -> float:
+        """Wing-body lift-curve slope a_WB k_M at ``mach`` (1/rad)."""
+        return self.a_wb * self.compressibility(mach)
+
     def critical_mach(self, cl: float) -> float:
         """Korn's critical Mach number at wing-body lift coefficient ``cl``."""
         return self.korn_mach - self.korn_cl * cl
@@ -140,15 +163,16 @@ class Aerodynamics:
         excess = mach - (self.korn_mach - self.korn_cl * cl)
         return 20.0 * excess ** 4 if excess > 0.0 else 0.0
 
-    def lift(self, alpha, speed, qbar, q):
+    def lift(self, alpha, speed, qbar, q, mach):
         """(L_WB, L_T without the alpha-dot term, dL_T/d(alpha_dot)) in N and N.s.
 
         The equations of motion need the lift before alpha-dot is known (alpha-dot depends
         on the lift); the tail lift is linear in alpha-dot, so they solve for it exactly.
         """
+        k = self._beta_reference / math.sqrt(1.0 - mach * mach * self._cos2_sweep)
         arm_rate = self._tail_arm / speed
-        tail = qbar * self._tail_slope
-        return (qbar * self.s * (self.a_wb * alpha + self._lift_offset),
+        tail = k * qbar * self._tail_slope
+        return (k * qbar * self.s * (self.a_wb * alpha + self._lift_offset),
                 tail * (self._tail_alpha * alpha + self._tail_offset + q * arm_rate),
                 tail * self.eps_alpha * arm_rate)
 
@@ -167,7 +191,7 @@ class Aerodynamics:
         is skipped (``loads`` is None), as the integrator's stages do not need it.
         """
         if lift_parts is None:
-            lift_parts = self.lift(alpha, speed, qbar, q)
+            lift_parts = self.lift(alpha, speed, qbar, q, mach)
         lift_wb, lift_t0, lift_t_rate = lift_parts
         lift_t = lift_t0 + lift_t_rate * alpha_dot
         qs = qbar * self.s
@@ -186,7 +210,8 @@ class Aerodynamics:
         roll_wing = (qsb * (self._roll_offset + self.cl_p * p_hat + self.cl_beta * beta
                             + self.cl_r * r_hat) - qs * self._twist_roll)
         fin_x, fin_z = self._fin_x, self._fin_z
-        side_fin = qbar * self._fin_force * (self._rudder - beta - (r * fin_x - p * fin_z) / speed)
+        k = self._beta_reference / math.sqrt(1.0 - mach * mach * self._cos2_sweep)
+        side_fin = k * qbar * self._fin_force * (self._rudder - beta - (r * fin_x - p * fin_z) / speed)
         side = qs * self.cy_beta * beta + side_fin
         lift = lift_wb + lift_t
         # a lateral CG offset: lift and drag act on the centreline, y_cg from the CG

@@ -130,12 +130,13 @@ class FlightModel:
         sg, cg = sin(gam), cos(gam)
         sm, cm = sin(mu), cos(mu)
         mv = m * V
-        parts = aero.lift(alpha, V, qbar, q)
+        mach = V / sound
+        parts = aero.lift(alpha, V, qbar, q, mach)
         lift_wb, lift_t0, lift_rate = parts
         gravity_w = G0 * cg * cm / V
         alpha_dot = (q - (lift_wb + lift_t0 + thrust * sa) / mv + gravity_w) / (1.0 + lift_rate / mv)
         lift, drag, _, rolling, pitching, _, loads = aero.forces(
-            alpha, 0.0, V, qbar, V / sound, p, q, 0.0, alpha_dot, parts, detail)
+            alpha, 0.0, V, qbar, mach, p, q, 0.0, alpha_dot, parts, detail)
         normal = lift + thrust * sa
         gamma_dot = (normal * cm - m * G0 * cg) / mv
         chi_dot = normal * sm / (mv * cg)
@@ -174,14 +175,15 @@ class FlightModel:
         aero = self.aero
         m = self.mass
         thrust = self.thrust
-        parts = aero.lift(alpha, V, qbar, q)
+        mach = V / sound
+        parts = aero.lift(alpha, V, qbar, q, mach)
         lift_wb, lift_t0, lift_rate = parts
         lift_0 = lift_wb + lift_t0
         u_dot_0 = (lift_0 * sa + thrust) / m + gx + r * v - q * w
         w_dot_0 = -lift_0 * ca / m + gz + q * u - p * v
         alpha_dot = (u * w_dot_0 - w * u_dot_0) / vxz2 / (1.0 + lift_rate / (m * vxz))
         lift, drag, side, rolling, pitching, yawing, loads = aero.forces(
-            alpha, beta, V, qbar, V / sound, p, q, r, alpha_dot, parts, detail)
+            alpha, beta, V, qbar, mach, p, q, r, alpha_dot, parts, detail)
         fx = (lift * sa - drag * ca * cb + thrust) / m
         fy = (side - drag * sb) / m
         fz = (-lift * ca - drag * sa * cb) / m

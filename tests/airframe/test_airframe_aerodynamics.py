@@ -19,8 +19,11 @@ QBAR = 0.5 * RHO * V * V
 X_CG = -1.44
 
 
+MACH_REF = 0.78  # the data's lift_slope_mach: there the lift slopes are the data's own
+
+
 def forces(alpha=0.05, beta=0.0, p=0.0, q=0.0, r=0.0, alpha_dot=0.0, delta_t=-0.03, xi=0.0,
-           zeta=0.0, flap=0.0, twist=(0.0, 0.0), mach=0.5, y_cg=0.0):
+           zeta=0.0, flap=0.0, twist=(0.0, 0.0), mach=MACH_REF, y_cg=0.0):
     AERO.configure(delta_t, xi, zeta, flap, twist[0], twist[1], X_CG, y_cg, 0.07)
     return AERO.forces(alpha, beta, V, QBAR, mach, p, q, r, alpha_dot)
 
@@ -148,3 +151,34 @@ def test_manoeuvre_point_by_hand_to_well_below_its_pitch_rate_term():
     assert margins.cg == pytest.approx(-model.x_cg / 5.31, rel=1e-15)
     assert margins.static_margin == pytest.approx(margins.neutral_point - margins.cg, rel=1e-15)
     assert margins.manoeuvre_margin == pytest.approx(margins.manoeuvre_point - margins.cg, rel=1e-15)
+
+
+def test_lift_slopes_scale_with_the_swept_wing_prandtl_glauert_factor():
+    # k_M = sqrt(1 - (0.78 cos 25)^2) / sqrt(1 - (M cos 25)^2), by hand: 0.79343 at M 0.5,
+    # 0.70729 / 0.99071 = 0.71392 at M 0.15, 1 at the reference 0.78 (sweep as in the data)
+    c = math.cos(0.43633)
+    for mach, by_hand in ((0.5, 0.79343), (0.15, 0.71392), (0.78, 1.0)):
+        k = math.sqrt(1 - (0.78 * c) ** 2) / math.sqrt(1 - (mach * c) ** 2)
+        assert k == pytest.approx(by_hand, abs=2e-5)
+        assert AERO.compressibility(mach) == pytest.approx(k, rel=1e-12)
+        assert AERO.lift_slope(mach) == pytest.approx(5.0 * k, rel=1e-12)
+        alpha, delta_t = 0.05, -0.03
+        lift, _, side, *_, loads = forces(alpha=alpha, delta_t=delta_t, mach=mach, beta=0.02)
+        wing_body = QBAR * 180.0 * 5.0 * (alpha + 0.034907)
+        tail = QBAR * 40.0 * 3.5 * (alpha + delta_t - 0.017453 - 0.35 * alpha)
+        assert lift == pytest.approx(k * (wing_body + tail), rel=1e-12)
+        assert loads[4] == pytest.approx(k * tail, rel=1e-12)
+        # the fin: Y_F = q S_F k_M a_F (-beta) plus the fuselage's C_Y,beta (not scaled)
+        assert side == pytest.approx(QBAR * (k * 30.0 * 3.0 * -0.02 + 180 * -0.25 * 0.02), rel=1e-12)
+
+
+def test_drag_rise_starts_at_the_wing_s_critical_mach():
+    # generic-transport.md: critical Mach "about 0.78" (Korn factor 0.95); Korn's equation
+    # with the data gives 0.792 for the lightly loaded wing (C_L 0.2), 0.752 at C_L 0.5:
+    # at the cruise (C_L 0.54, Mach 0.78) the wing is just past its drag rise
+    assert AERO.critical_mach(0.2) == pytest.approx(0.78, abs=0.015)
+    assert AERO.critical_mach(0.54) < 0.78 < AERO.critical_mach(0.54) + 0.04
+    for cl in (0.2, 0.5):
+        m_crit = AERO.critical_mach(cl)
+        assert AERO.wave_drag(m_crit - 1e-9, cl) == 0.0
+        assert AERO.wave_drag(m_crit + 0.02, cl) == pytest.approx(20 * 0.02 ** 4, rel=1e-9)

@@ -52,10 +52,16 @@ def test_book_approximations_are_close_to_the_eigenvalues():
     # coupling: a few percent at cruise
     assert approx.short_period_frequency == pytest.approx(four["short period"].natural_frequency, rel=0.02)
     assert approx.short_period_damping == pytest.approx(four["short period"].damping_ratio, rel=0.05)
-    # 4.132 Lanchester: omega = sqrt(2) g / V by hand; the eigenvalue differs by the
-    # density-gradient (height) and compressibility effects, here 5 percent
+    # 4.132 Lanchester: omega = sqrt(2) g / V by hand. It takes L_V = 2 L / V; with the
+    # lift slope rising with Mach, L_V is larger (about 3 L / V at Mach 0.78), and the
+    # eigenvalue follows the book's 4.131 before that step, omega^2 = g L_V / (m V), within
+    # what the two-state form leaves out: the density gradient (5 percent without
+    # compressibility) and the speed-dependent pitching moment M_V that compressibility adds
     assert approx.phugoid_frequency == pytest.approx(math.sqrt(2) * G0 / CRUISE_SPEED, rel=1e-12)
-    assert approx.phugoid_frequency == pytest.approx(four["phugoid"].natural_frequency, rel=0.1)
+    lift_v, _ = _speed_derivatives(model, solution, CRUISE_ALTITUDE, CRUISE_SPEED)
+    assert four["phugoid"].natural_frequency == pytest.approx(
+        math.sqrt(G0 * lift_v / (model.mass * CRUISE_SPEED)), rel=0.15)
+    assert lift_v > 2.5 * model.mass * G0 / CRUISE_SPEED
     # 4.124 is exact for the 4-DOF roll equation p_dot = L_p p / I_x
     assert approx.roll_time_constant == pytest.approx(four["roll subsidence"].time_constant, rel=1e-6)
 
