@@ -14,4 +14,5 @@ UNITS: dict[str, str] = {
 ANALYSIS_COMMANDS: tuple[str, ...] = (
     "fmus.airframe.cli",
     "fmus.flight_control.cli",
+    "fmus.structure.cli",
 )
