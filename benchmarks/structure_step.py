@@ -1,0 +1,89 @@
+"""Benchmark (not a test): one Structure.fmu communication step of 20 ms through fmpy.
+
+Builds the FMU (the 18-component aircraft, 20 retained modes) and times the co-simulation
+cycle of issue 9: set the 8 load inputs (changed every step, as a coupled airframe would),
+doStep, get every output. Both the process CPU time and the wall-clock time per cycle are
+measured; the CPU time is compared with the target (40 us), as it is what the FMU costs the
+importer even when other jobs share the machine's cores. The best of several repeats is
+reported, with the median, and the same loop without doStep for the fmpy call overhead.
+
+    python benchmarks/structure_step.py [--steps 5000] [--repeats 5]
+"""
+
+from __future__ import annotations
+
+import argparse
+import statistics
+import tempfile
+import time
+from pathlib import Path
+
+from fmus.toolkit.build import build_fmu
+from orchestrator.fmu import FmuInstance
+
+TARGET_US = 40.0
+STEP = 0.02
+LOADS = ("load_wing_stbd_fz", "load_wing_port_fz", "load_htail_fz", "load_fin_fy",
+         "load_wing_stbd_my", "load_wing_port_my", "thrust_1", "thrust_2")
+
+
+def time_cycle(fmu: Path, steps: int, repeats: int, with_step: bool = True):
+    instance = FmuInstance(fmu, "bench")
+    instance.initialize()
+    slave = instance.slave
+    do_step, set_real, get_real = slave.doStep, slave.setReal, slave.getReal
+    inputs = instance.vr(*LOADS)
+    outputs = [v.valueReference for v in instance.model_description.modelVariables
+               if v.causality == "output"]
+    starts = instance.get(*LOADS)
+    varied = [[v * (1.0 + 1e-3 * ((k % 7) - 3)) for v in starts] for k in range(16)]
+    state = {"t": 0.0}
+
+    def cycle():
+        t = state["t"]
+        for k in range(steps):
+            set_real(inputs, varied[k & 15])
+            if with_step:
+                do_step(t, STEP)
+                t += STEP
+            get_real(outputs)
+        state["t"] = t
+
+    cycle()  # warm up
+    cpu, wall = [], []
+    for _ in range(repeats):
+        start_cpu, start_wall = time.process_time(), time.perf_counter()
+        cycle()
+        cpu.append((time.process_time() - start_cpu) / steps * 1e6)
+        wall.append((time.perf_counter() - start_wall) / steps * 1e6)
+    slave.terminate()
+    instance.free()
+    return cpu, wall, len(outputs)
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--steps", type=int, default=5000)
+    parser.add_argument("--repeats", type=int, default=5)
+    args = parser.parse_args()
+    with tempfile.TemporaryDirectory() as folder:
+        fmu = Path(build_fmu("fmus.structure.fmu:StructureSlave", folder))
+        cpu, wall, count = time_cycle(fmu, args.steps, args.repeats)
+        bare_cpu, bare_wall, _ = time_cycle(fmu, args.steps, args.repeats, with_step=False)
+    best = min(cpu)
+    print(f"Structure.fmu (aircraft_18, 20 retained modes) at h = {STEP * 1000:.0f} ms, "
+          f"{args.steps} steps x {args.repeats} repeats; set 8 inputs, doStep, get {count} outputs")
+    print(f"{'':<26}{'CPU best':>10}{'CPU median':>12}{'wall best':>11}{'wall median':>13}"
+          f"{'target':>8}  (us per cycle)")
+    verdict = "ok" if best <= TARGET_US else "SLOWER than target"
+    print(f"{'set + doStep + get':<26}{best:>10.1f}{statistics.median(cpu):>12.1f}"
+          f"{min(wall):>11.1f}{statistics.median(wall):>13.1f}{TARGET_US:>8.0f}  {verdict}")
+    print(f"{"set + get, no doStep *":<26}{min(bare_cpu):>10.1f}{statistics.median(bare_cpu):>12.1f}"
+          f"{min(bare_wall):>11.1f}{statistics.median(bare_wall):>13.1f}")
+    print("* without doStep, reading outputs after setting inputs recomputes pilot_accel_z "
+          "(direct feedthrough), so this row is not the bare fmpy overhead")
+    return int(best > TARGET_US)
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
