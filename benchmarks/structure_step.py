@@ -78,7 +78,7 @@ def main() -> int:
     verdict = "ok" if best <= TARGET_US else "SLOWER than target"
     print(f"{'set + doStep + get':<26}{best:>10.1f}{statistics.median(cpu):>12.1f}"
           f"{min(wall):>11.1f}{statistics.median(wall):>13.1f}{TARGET_US:>8.0f}  {verdict}")
-    print(f"{"set + get, no doStep *":<26}{min(bare_cpu):>10.1f}{statistics.median(bare_cpu):>12.1f}"
+    print(f"{'set + get, no doStep *':<26}{min(bare_cpu):>10.1f}{statistics.median(bare_cpu):>12.1f}"
           f"{min(bare_wall):>11.1f}{statistics.median(bare_wall):>13.1f}")
     print("* without doStep, reading outputs after setting inputs recomputes pilot_accel_z "
           "(direct feedthrough), so this row is not the bare fmpy overhead")
