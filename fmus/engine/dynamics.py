@@ -12,7 +12,7 @@ from __future__ import annotations
 import math
 
 from . import gas
-from .fuel_control import FuelControl
+from .fuel_control import TRACKING_TIME, FuelControl
 from .inlet import InletConditions, inlet_conditions
 from .integration import Ros2
 from .steady import solve_speed, steady_state
@@ -29,8 +29,7 @@ class EngineSystem:
         self._n = len(self.scale)
         self._k = engine.speed_index
         self._kp = engine.delivery_pressure_index
-        lower = list(engine.lower_bounds)
-        self._lower = lower
+        self._lower = engine.lower_bounds   # the integrator (last) is not bounded
         self._solver = Ros2(self._rhs)
         self.lit = True
         self.inputs = None
@@ -54,11 +53,12 @@ class EngineSystem:
     def _fuel(self, y, integrator):
         """(fuel burnt, fuel commanded, d integrator / dt)."""
         if self.mode == 1:
-            command, d_integrator = self.fuel_flow_demand, 0.0
-        else:
-            command, d_integrator = self.control.command(
-                integrator, self.demand, y[self._k], y[self._kp], self.inlet.temperature)
-        return (self.supply * command if self.lit else 0.0), command, d_integrator
+            return self.supply * self.fuel_flow_demand if self.lit else 0.0, self.fuel_flow_demand, 0.0
+        command, d_integrator = self.control.command(
+            integrator, self.demand, y[self._k], y[self._kp], self.inlet.temperature)
+        if not self.lit:   # flamed out: the integrator waits on the schedule for the relight
+            return 0.0, command, (command - integrator) / TRACKING_TIME
+        return self.supply * command, command, d_integrator
 
     def _state(self, u):
         y = [a * s for a, s in zip(u, self.scale)]
@@ -115,8 +115,7 @@ class EngineSystem:
                                      self.inlet.temperature) if self.mode == 0 else available > 0.0
         f0 = self._f_u if (self._f_key == (self.inputs, self.lit) and lit == self.lit) else None
         self.lit = lit
-        key = (self.inputs, lit)
-        u = self._solver.step(self.u, h, key, f0)
+        u = self._solver.step(self.u, h, [*self.inputs, lit], f0)
         if not all(map(math.isfinite, u)):
             raise FloatingPointError("the engine equations produced a non-finite state")
         self.u = u

@@ -118,7 +118,7 @@ class _EngineSlave(UnitSlave):
     role = "Engine"
     bundle_data = ("data/turbojet.toml", "data/engine_maps",
                    "data/gas_species.toml")
-    state_attributes = ("_u", "_lit", "_throttle_warned")
+    state_attributes = ("_u", "_lit", "_throttle_warned", "_solver_state")
     default_experiment_times = (0.0, 30.0, 0.02)
     engine_class = Turbojet
     spec_file = "turbojet.toml"
@@ -157,12 +157,24 @@ class _EngineSlave(UnitSlave):
         self._u, self._lit = list(self._system.u), self._system.lit
         self._publish()
 
+    @property
+    def _solver_state(self):
+        """The integrator's kept iteration matrix: part of the FMU state, so a restored
+        state continues bit-identically."""
+        return self._system._solver.get_state()
+
+    @_solver_state.setter
+    def _solver_state(self, value):
+        self._restored_solver_state = value
+
     def restored(self):
         if (self._params(), self.fuel_flow_mode) != getattr(self, "_built_from", None):
             self._build()
-        self._system.u, self._system.lit = list(self._u), self._lit
-        self._system.inputs = None
-        self._system._f_u = None
+        system = self._system
+        system.u, system.lit = list(self._u), self._lit
+        system.inputs = None
+        system._f_u = None
+        system._solver.set_state(self._restored_solver_state)
 
     def _apply_inputs(self):
         throttle = self.throttle

@@ -40,3 +40,23 @@ def inlet_conditions(ambient_pressure: float, ambient_temperature: float,
 def ram_drag(mass_flow: float, flight_speed: float) -> float:
     """Momentum drag of the captured air, W1 V (N)."""
     return mass_flow * flight_speed
+
+
+def design_inlet(p01: float, t01: float, mach: float) -> InletConditions:
+    """The flight condition whose engine-face stagnation state is exactly (p01, t01).
+
+    Static temperature by fixed-point iteration of Eq. 5.38 (gamma at the static
+    temperature), static pressure from Eq. 5.40.
+    """
+    t = t01
+    for _ in range(50):
+        k = gas.gamma(t, 0.0)
+        t_new = t01 / (1.0 + 0.5 * (k - 1.0) * mach * mach)
+        if abs(t_new - t) < 1e-13 * t01:
+            t = t_new
+            break
+        t = t_new
+    k = gas.gamma(t, 0.0)
+    p = p01 / (1.0 + 0.5 * (k - 1.0) * mach * mach) ** (k / (k - 1.0))
+    speed = mach * speed_of_sound(t, k, gas.gas_constant(0.0))
+    return InletConditions(p, t, mach, p01, t01, gas.enthalpy(t01, 0.0), speed)

@@ -82,6 +82,21 @@ class Ros2:
         self._u_j = None
         self._age = 0
 
+    def get_state(self):
+        """The kept iteration matrix and where it was formed (JSON-ready lists), or None."""
+        if self._lu is None:
+            return None
+        lu, piv = self._lu
+        return [[list(row) for row in lu], list(piv), list(self._key), list(self._u_j), self._h, self._age]
+
+    def set_state(self, state):
+        if state is None:
+            self.reset()
+            return
+        lu, piv, key, u_j, h, age = state
+        self._lu = ([list(row) for row in lu], list(piv))
+        self._key, self._u_j, self._h, self._age = list(key), list(u_j), h, age
+
     def jacobian(self, u, f0):
         n = len(u)
         cols = []

@@ -69,8 +69,16 @@ class MapData:
 
 # --------------------------------------------------------------------------- files
 def load_map(path: Path | str) -> MapData:
-    """Read and check a map file (format in the module docstring)."""
-    path = Path(path)
+    """Read and check a map file (format in the module docstring); a bare file name is
+    looked up in ``fmus/data/engine_maps``. Files read once per process are kept (an FMU's
+    resources may be gone when a later instance designs its engine)."""
+    key = str(path)
+    if key not in _LOADED:
+        _LOADED[key] = _read_map(Path(path))
+    return _LOADED[key]
+
+
+def _read_map(path: Path) -> MapData:
     if not path.is_absolute() and not path.exists():
         path = MAP_DIR / path
     try:
@@ -92,6 +100,9 @@ def load_map(path: Path | str) -> MapData:
     if problems:
         raise MapError(f"map file {path}: " + "; ".join(problems))
     return data
+
+
+_LOADED: dict[str, MapData] = {}
 
 
 def map_problems(data: MapData) -> list[str]:
@@ -379,3 +390,10 @@ class ScaledTurbineMap:
             q += w * (q2 - q)
             eta += w * (eta2 - eta)
         return (q if q > 0.0 else 0.0), (eta if eta > EFFICIENCY_FLOOR else EFFICIENCY_FLOOR)
+
+
+for _file in sorted(MAP_DIR.glob("*.toml")):   # the shipped maps, read while the files exist
+    try:
+        load_map(_file.name)
+    except MapError:
+        pass

@@ -6,6 +6,7 @@ engine FMU of the same name; :func:`load_specification` returns them in file ord
 
 from __future__ import annotations
 
+import functools
 import tomllib
 from dataclasses import dataclass
 from pathlib import Path
@@ -26,7 +27,8 @@ class ParameterSpec:
     section: str
 
 
-def load_specification(filename: str) -> list[ParameterSpec]:
+@functools.lru_cache(maxsize=None)
+def load_specification(filename: str) -> tuple[ParameterSpec, ...]:
     with open(DATA_DIR / filename, "rb") as file:
         doc = tomllib.load(file)
     specs = []
@@ -36,7 +38,7 @@ def load_specification(filename: str) -> list[ParameterSpec]:
                 value = entry["value"]
                 value = value if isinstance(value, str) else float(value)
                 specs.append(ParameterSpec(name, value, entry.get("unit"), entry["description"], section))
-    return specs
+    return tuple(specs)
 
 
 def defaults(filename: str) -> dict:

@@ -28,7 +28,7 @@ import math
 from dataclasses import dataclass
 
 from . import combustor, duct, gas, nozzle
-from .inlet import InletConditions, inlet_conditions
+from .inlet import InletConditions, design_inlet
 from .maps import MapError, ModifiedCompressorMap, ScaledTurbineMap, load_map
 from .shaft import MIN_SPEED
 from .specification import EngineDesignError, common_problems, defaults
@@ -92,6 +92,8 @@ def parameter_problems(p: dict) -> list[str]:
                   "turbine_inlet_temperature", "fuel_heating_value", "shaft_inertia",
                   "design_shaft_speed", "compressor_rate_factor", "combustor_volume",
                   "jetpipe_volume"))
+    if not 0.0 <= p["design_mach"] < 2.0:
+        problems.append(f"design_mach = {p['design_mach']:.6g} must lie in [0, 2)")
     if not problems and not gas.T_MIN < p["design_inlet_temperature"] < gas.T_MAX:
         problems.append(f"design_inlet_temperature must lie within {gas.T_MIN} .. {gas.T_MAX} K")
     if not problems and not p["turbine_inlet_temperature"] < gas.T_MAX:
@@ -111,7 +113,7 @@ class Turbojet:
     #: rough time constants (s) normalising the rates in steady-state solves
     time_scales = (1.0, 1e-3, 1e-3, 1e-3, 1e-3)
     #: lowest scaled states the integrator evaluates (a starved engine running down)
-    lower_bounds = (0.01, 1e-3, 0.02, 0.02, 0.15, 0.0)
+    lower_bounds = (0.01, 1e-3, 0.02, 0.02, 0.15)
 
     @staticmethod
     def problems(params: dict) -> list[str]:
@@ -132,6 +134,8 @@ class Turbojet:
     def _design(self):
         p = self.params
         p01, t01, w1 = p["design_inlet_pressure"], p["design_inlet_temperature"], p["design_mass_flow"]
+        inlet = design_inlet(p01, t01, p["design_mach"])
+        p_amb = inlet.ambient_pressure
         pi12, eta_c, eta_t = (p["compressor_pressure_ratio"], p["compressor_polytropic_efficiency"],
                               p["turbine_polytropic_efficiency"])
         t03, pi23, pi45 = p["turbine_inlet_temperature"], p["combustor_pressure_ratio"], p["jetpipe_pressure_ratio"]
@@ -161,7 +165,7 @@ class Turbojet:
         t04 = _polytropic(t03, pi34, eta_t, far)
         h04 = _enthalpy(t04, far)
         p05, t05 = pi45 * p04, t04
-        if not p05 > p01:
+        if not p05 > p_amb:
             raise EngineDesignError("compressor_pressure_ratio too low for turbine_inlet_temperature: "
                                     f"no pressure left for the nozzle (P05 = {p05:.0f} Pa)")
         # initialisation: 5.97-5.99
@@ -169,14 +173,14 @@ class Turbojet:
         q2 = w1 * _sqrt(t02) / p02
         self.f_cold, self.f_hot = combustor.loss_factors(pi23, q2, t03 / t02)
         self.f45 = duct.loss_factor(pi45, w3 * _sqrt(t04) / p04)
-        self.nozzle_area = nozzle.area(w3, p05, t05, p01, gas.gamma(t05, far), gas.gas_constant(far))
+        self.nozzle_area = nozzle.area(w3, p05, t05, p_amb, gas.gamma(t05, far), gas.gas_constant(far))
         try:
             self.compressor_map = ModifiedCompressorMap(load_map(p["compressor_map"]), q1, pi12, eta_c)
             self.turbine_map = ScaledTurbineMap(load_map(p["turbine_map"]), w3 * _sqrt(t03) / p03,
                                                 1.0 / pi34, eta_t)
         except MapError as exc:
             raise EngineDesignError(f"compressor_map/turbine_map: {exc}") from None
-        self.design_inlet = inlet_conditions(p01, t01, 0.0)
+        self.design_inlet = inlet
         self.design_state = [1.0, w1, p02, p04, t03]
         self.design_fuel_flow = wf
         self.state_scale = list(self.design_state)

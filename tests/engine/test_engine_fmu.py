@@ -1,0 +1,148 @@
+"""Turbojet.fmu and Turbofan.fmu through fmpy: start trimmed, bad input, re-design, swap."""
+
+from __future__ import annotations
+
+import math
+import tomllib
+
+import pytest
+from fmpy.fmi1 import FMICallException
+
+from fmus.common import isa
+from fmus.engine.specification import DATA_DIR
+from helpers import new_instance
+
+H = 0.02
+ENGINES = pytest.mark.parametrize("name", ["Turbojet"])
+
+
+def started(built, name, **values):
+    instance = new_instance(built(name), name.lower())
+    instance.slave.setupExperiment(startTime=0.0)
+    instance.slave.enterInitializationMode()
+    ints = {k: v for k, v in values.items() if k == "fuel_flow_mode"}
+    strings = {k: v for k, v in values.items() if isinstance(v, str)}
+    reals = {k: v for k, v in values.items() if k not in ints and k not in strings}
+    for k, v in ints.items():
+        instance.slave.setInteger(instance.vr(k), [v])
+    for k, v in strings.items():
+        instance.slave.setString(instance.vr(k), [v])
+    if reals:
+        instance.set(**reals)
+    instance.slave.exitInitializationMode()
+    return instance
+
+
+def steps(instance, n, t0=0.0, **inputs):
+    if inputs:
+        instance.set(**inputs)
+    for k in range(n):
+        instance.slave.doStep(t0 + k * H, H)
+
+
+def errors(instance):
+    return [m.text for m in instance.messages if m.status >= 3]
+
+
+def warnings(instance):
+    return [m.text for m in instance.messages if m.status == 1]
+
+
+def spec_start(name):
+    with open(DATA_DIR / f"{name.lower()}.toml", "rb") as file:
+        return tomllib.load(file)["start"]
+
+
+@ENGINES
+def test_start_values_describe_the_default_cruise_at_half_the_airframe_trim_thrust(built, name):
+    from fmus.airframe.fmu import _TRIM     # the Airframe's trim at the default cruise
+    start = spec_start(name)
+    assert start["cruise_thrust"] == pytest.approx(0.5 * _TRIM.thrust, rel=5e-3)
+    instance = started(built, name)
+    t, p = isa.temperature_pressure(11000.0)
+    assert instance.get("ambient_pressure", "ambient_temperature", "mach") == pytest.approx([p, t, 0.78], rel=1e-12)
+    thrust, = instance.get("net_thrust")
+    assert thrust == pytest.approx(start["cruise_thrust"], rel=1e-6)   # the throttle solved for it
+    throttle, = instance.get("throttle")
+    assert 0.3 < throttle < 1.0
+    steps(instance, 250)    # 5 s alone: steady (consistency check of the start solve)
+    after = instance.get("net_thrust", "shaft_speed", "fuel_flow")
+    instance.free()
+    assert after[0] == pytest.approx(thrust, rel=1e-8)
+
+
+@ENGINES
+def test_throttle_outside_0_1_is_clamped_with_one_warning(built, name):
+    instance = started(built, name)
+    steps(instance, 5, throttle=1.7)
+    steps(instance, 5, 0.1, throttle=1.2)
+    demand_high, = instance.get("spool_speed_demand")
+    steps(instance, 5, 0.2, throttle=1.0)
+    demand_one, = instance.get("spool_speed_demand")
+    instance.free()
+    assert demand_high == demand_one
+    assert len([w for w in warnings(instance) if "throttle" in w and "clamped" in w]) == 1
+
+
+@ENGINES
+@pytest.mark.parametrize("port, value", [("ambient_pressure", 0.0), ("ambient_temperature", -5.0),
+                                         ("mach", math.nan), ("throttle", math.inf)])
+def test_bad_inputs_are_refused_naming_the_port(built, name, port, value):
+    instance = started(built, name)
+    instance.set(**{port: value})
+    with pytest.raises(FMICallException):
+        instance.slave.doStep(0.0, H)
+    text = errors(instance)
+    instance.free()
+    assert any(port in e for e in text), text
+
+
+@ENGINES
+@pytest.mark.parametrize("parameter, value", [("compressor_pressure_ratio", 0.9),
+                                              ("turbine_polytropic_efficiency", 1.5),
+                                              ("combustor_pressure_ratio", 0.0)])
+def test_parameters_that_make_no_engine_fail_initialisation_naming_the_parameter(built, name, parameter, value):
+    instance = started(built, name, **{parameter: value})
+    with pytest.raises(FMICallException):
+        instance.slave.doStep(0.0, H)
+    text = errors(instance)
+    instance.free()
+    assert any(parameter in e for e in text), text
+
+
+@ENGINES
+def test_starvation_flames_out_without_nan_and_relights(built, name):
+    instance = started(built, name)
+    thrust0, = instance.get("net_thrust")
+    steps(instance, 500, fuel_supply=0.0)
+    out = instance.get("net_thrust", "fuel_flow", "flameout", "shaft_speed", "exhaust_gas_temperature")
+    assert all(math.isfinite(v) for v in out)
+    assert out[1] == 0.0 and out[2] == 1.0 and out[0] < 0.2 * thrust0
+    steps(instance, 2500, 10.0, fuel_supply=1.0)
+    back = instance.get("net_thrust", "flameout")
+    instance.free()
+    assert back[1] == 0.0 and back[0] == pytest.approx(thrust0, rel=0.01)
+
+
+@ENGINES
+def test_changing_parameters_redesigns_the_engine(built, name):
+    base = started(built, name)
+    big = started(built, name, design_mass_flow=2.0 * base.get("design_mass_flow")[0])
+    t_base, t_big = base.get("net_thrust")[0], big.get("net_thrust")[0]
+    base.free()
+    big.free()
+    assert t_big == pytest.approx(2.0 * t_base, rel=0.02)   # same cycle, twice the size
+
+
+@ENGINES
+def test_a_restored_state_continues_identically(built, name):
+    instance = started(built, name)
+    steps(instance, 10, throttle=1.0)
+    state = instance.slave.getFMUstate()
+    steps(instance, 20, 0.2)
+    first = instance.get("net_thrust", "shaft_speed")
+    instance.slave.setFMUstate(state)
+    steps(instance, 20, 0.2)
+    second = instance.get("net_thrust", "shaft_speed")
+    instance.free()
+    assert first == second
