@@ -62,6 +62,7 @@ class Aerodynamics:
 
     def __init__(self, data):
         v = data.values
+        self.data_values = v
         self.s = v["wing_area"]
         self.b = v["wing_span"]
         self.c = v["wing_mac"]

@@ -7,13 +7,14 @@ table; ``drag-curve``, ``performance`` and ``modes`` also write PNG figures to `
 from __future__ import annotations
 
 import math
+import sys
 from pathlib import Path
 
 from ..common.isa import G0, atmosphere, cas_from_tas
 from ..common.mass_properties import combine
 from .aircraft import DATA_FILE, load_aircraft
 from .equations_of_motion import FlightModel
-from .trim import trim
+from .trim import TrimError, trim
 
 
 def register(subparsers) -> None:
@@ -67,6 +68,16 @@ def _condition(args) -> str:
             f"CAS {cas_from_tas(args.airspeed, args.altitude):.1f} m/s)")
 
 
+def _trimmed(model, args):
+    """The trim of the command's condition, or None after printing why there is none."""
+    try:
+        return trim(model, args.dof, args.altitude, args.airspeed,
+                    math.radians(args.flight_path_angle), math.radians(args.bank))
+    except TrimError as exc:
+        print(f"no trim at {_condition(args)}: {exc}", file=sys.stderr)
+        return None
+
+
 def _print_rows(header, rows, formats) -> None:
     """A table; text columns (format "") are left-aligned and 16 wide, numbers 12 wide."""
     widths = [("<16" if fmt == "" else ">12") for fmt in formats]
@@ -78,8 +89,9 @@ def _print_rows(header, rows, formats) -> None:
 # ---------------------------------------------------------------------------- commands
 def _trim(args) -> int:
     model = _model(args)
-    solution = trim(model, args.dof, args.altitude, args.airspeed,
-                    math.radians(args.flight_path_angle), math.radians(args.bank))
+    solution = _trimmed(model, args)
+    if solution is None:
+        return 2
     mp = model.mass_properties
     print(f"{args.dof}-DOF trim at {_condition(args)}, gamma {args.flight_path_angle} deg, "
           f"bank {args.bank} deg")
@@ -100,13 +112,13 @@ def _trim(args) -> int:
 def _stability(args) -> int:
     from .analysis.stability import margins
     model = _model(args)
-    m = margins(model, args.altitude)
+    m = margins(model, args.altitude, args.airspeed / atmosphere(args.altitude)[3])
     print(f"Static and manoeuvre stability at {_condition(args)}, mass {model.mass:.0f} kg")
-    for label, value in (("CG h", m.cg), ("neutral point h_N (4.55)", m.neutral_point),
+    for label, value in (("CG h", m.cg), ("neutral point h_N (4.56)", m.neutral_point),
                          ("manoeuvre point h_M (4.58)", m.manoeuvre_point),
                          ("  book approximation", m.manoeuvre_point_book),
-                         ("static margin K_N = h_N - h", m.static_margin),
-                         ("manoeuvre margin H_M = h_M - h", m.manoeuvre_margin)):
+                         ("static margin H_N = h_N - h (4.57)", m.static_margin),
+                         ("manoeuvre margin H_M = h_M - h (4.59)", m.manoeuvre_margin)):
         print(f"  {label:<34}{value:>9.4f}  ({value * 100:6.2f}% MAC)")
     return 0
 
@@ -127,28 +139,33 @@ def _drag_curve(args) -> int:
     polar = drag.effective_polar(model, altitude, [p.speed for p in points])
     rho, weight = atmosphere(altitude)[2], model.mass * G0
     print(f"Trim drag curve at h = {altitude:.0f} m, mass {model.mass:.0f} kg")
-    _print_rows(("V m/s", "D kN", "zero-lift", "induced", "tail", "wave", "alpha deg", "dT deg"),
+    _print_rows(("V m/s", "D kN", "zero-lift", "induced", "tail", "wave", "alpha deg", "dT deg",
+                 "stall"),
                 [(p.speed, p.drag / 1e3, p.profile / 1e3, p.induced / 1e3, p.tail / 1e3,
-                  p.wave / 1e3, math.degrees(p.alpha), math.degrees(p.delta_t)) for p in points],
-                (".1f", ".2f", ".2f", ".2f", ".3f", ".3f", ".2f", ".2f"))
-    print(f"\n  V_md (trimmed model)          {v_md:8.2f} m/s")
+                  p.wave / 1e3, math.degrees(p.alpha), math.degrees(p.delta_t),
+                  "BEYOND STALL" if p.stall else "") for p in points],
+                (".1f", ".2f", ".2f", ".2f", ".3f", ".3f", ".2f", ".2f", ""))
+    for p in points:
+        if p.stall:
+            print(f"  {p.speed:.1f} m/s is beyond stall (linear model extrapolated): {p.stall}")
+    print(f"\n  V_md (trimmed model, 4.67)    {v_md:8.2f} m/s")
     print(f"  1.15 V_md                     {1.15 * v_md:8.2f} m/s  (speed-stable margin, 4.96)")
     print(f"  V_mr (max V/D, trimmed model) {v_mr:8.2f} m/s  V_mr/V_md = {v_mr / v_md:.4f}"
-          f" (parabolic polar: 3^(1/4) = {3 ** 0.25:.4f})")
+          f" (parabolic polar: 3^(1/4) = {3 ** 0.25:.4f}, 4.96)")
     print(f"  effective polar C_D0 = {polar.cd0:.5f}, K = {polar.k:.5f}, "
           f"E_max = {polar.max_lift_to_drag:.2f}, V_md = {polar.minimum_drag_speed(weight, rho):.2f}"
-          f" m/s, D_md = {polar.minimum_drag(weight) / 1e3:.2f} kN")
+          f" m/s (4.67), D_min = {polar.minimum_drag(weight) / 1e3:.2f} kN (4.66)")
     print("\n  minimum drag with weight and altitude (4.73-4.76):")
     rows = drag.minimum_drag_variation(polar, [weight * f for f in (0.8, 0.9, 1.0, 1.1)],
                                        [0.0, 6000.0, 11000.0])
     _print_rows(("mass t", "h m", "V_md TAS", "V_md EAS", "D_md kN"),
                 [(w / G0 / 1e3, h, v, e, d / 1e3) for w, h, v, e, d in rows],
                 (".1f", ".0f", ".1f", ".1f", ".2f"))
-    qs = 0.5 * rho * args.airspeed ** 2 * model.aero.s
-    cl = weight / qs
-    best = drag.optimal_cg(model.aero, cl)
-    print(f"\n  CG of least trimmed induced drag at C_L = {cl:.3f} (4.82-4.85): "
-          f"h = {best:.3f} ({best * 100:.1f}% MAC; the data's envelope is 12-38% MAC)")
+    best = drag.optimal_cg(model)
+    print(f"\n  CG of least trim drag (4.82-4.84, M_0 neglected as in 4.77): "
+          f"h_D = {best.cg:.3f} ({best.cg:.1%} MAC)")
+    for warning in best.warnings:
+        print(f"  WARNING: h_D lies {warning}")
     path = drag_curve_figure(points, v_md, v_mr, args.out / "drag_curve.png",
                              f"Trim drag, h = {altitude:.0f} m, m = {model.mass / 1e3:.0f} t")
     print(f"\nwrote {path}")
@@ -164,8 +181,9 @@ def _performance(args) -> int:
     m1 = m0 - args.burn
     rows = performance.performance_table(model, altitude, _speeds(args), tsfc)
     print(f"Steady performance at h = {altitude:.0f} m, mass {m0:.0f} kg, c = {tsfc:.3g} kg/(N.s)")
-    _print_rows(("V m/s", "D kN", "SAR km/kg", "SE s/kg"),
-                [(v, d / 1e3, sar / 1e3, se) for v, d, sar, se in rows], (".1f", ".2f", ".4f", ".3f"))
+    _print_rows(("V m/s", "D kN", "SAR km/kg", "SE s/kg", "stall"),
+                [(v, d / 1e3, sar / 1e3, se, "BEYOND STALL" if stall else "")
+                 for v, d, sar, se, stall in rows], (".1f", ".2f", ".4f", ".3f", ""))
     masses = [m1 + (m0 - m1) * k / 4 for k in range(5)]
     polar = drag.effective_polar(model, altitude, [speed] * 5, masses)
     rho = atmosphere(altitude)[2]
@@ -176,15 +194,18 @@ def _performance(args) -> int:
     r_climb = performance.range_cruise_climb(speed, e0, tsfc, m0, m1)
     numeric = performance.cruise_numerically(model, altitude, speed, tsfc, m0, m1, steps=10)
     print(f"\n  cruise burning {args.burn:.0f} kg from {m0:.0f} kg at V = {speed:.2f} m/s:")
-    print(f"  constant altitude and speed (4.97-4.100): {r_speed / 1e3:9.1f} km, "
+    print(f"  constant altitude and speed (4.101-4.102): {r_speed / 1e3:9.1f} km, "
           f"{r_speed / speed / 3600:.2f} h")
     print(f"    numerical integration, trimmed model:  {numeric.range / 1e3:9.1f} km "
           f"({(r_speed / numeric.range - 1) * 100:+.3f}%)")
-    print(f"  constant altitude and C_L (4.101-4.103):  {r_lift / 1e3:9.1f} km, endurance "
-          f"{performance.endurance_constant_lift(polar, cl0, tsfc, m0, m1) / 3600:.2f} h")
-    print(f"  cruise climb, Breguet (4.104-4.106):      {r_climb / 1e3:9.1f} km")
-    carry = performance.fuel_to_carry_fuel(r_climb, speed, e0, tsfc, m1)
-    print(f"  of the {args.burn:.0f} kg, {carry:.0f} kg are burnt carrying fuel (4.107-4.108)")
+    print(f"  constant altitude and C_L (standard, not the book's): {r_lift / 1e3:9.1f} km, "
+          f"endurance {performance.endurance_constant_lift(polar, cl0, tsfc, m0, m1) / 3600:.2f} h")
+    print(f"  cruise climb, Breguet (standard, not the book's):     {r_climb / 1e3:9.1f} km")
+    weightless, carry = performance.fuel_to_carry_fuel(polar, rho, speed, tsfc, m0, m1)
+    print(f"  of the {args.burn:.0f} kg, {carry:.0f} kg are burnt carrying fuel (4.107-4.108; "
+          f"weightless fuel would need {weightless:.0f} kg)")
+    climb_carry = performance.fuel_to_carry_fuel_cruise_climb(r_climb, speed, e0, tsfc, m1)
+    print(f"    cruise-climb variant (standard, not the book's): {climb_carry:.0f} kg")
     path = performance_figure(rows, args.out / "performance.png",
                               f"Specific air range and endurance, h = {altitude:.0f} m")
     print(f"\nwrote {path}")
@@ -196,8 +217,9 @@ def _modes(args) -> int:
                                  modes_over_conditions, mode_table)
     from .plots import mode_variation_figure
     model = _model(args)
-    solution = trim(model, args.dof, args.altitude, args.airspeed,
-                    math.radians(args.flight_path_angle), math.radians(args.bank))
+    solution = _trimmed(model, args)
+    if solution is None:
+        return 2
     modes = identify_modes(linearise(model, solution, args.dof), args.dof)
     print(f"{args.dof}-DOF modes at {_condition(args)}")
     _print_rows(("mode", "real 1/s", "imag rad/s", "omega_n", "damping", "period s", "T s"),
@@ -227,6 +249,10 @@ def _modes(args) -> int:
                      sp.damping_ratio if sp else float("nan"), ph.period, ph.damping_ratio))
     _print_rows(("h m", "V m/s", "sp omega_n", "sp damping", "ph period", "ph damping"), rows,
                 (".0f", ".1f", ".4f", ".4f", ".1f", ".4f"))
+    for row in by_speed + by_altitude:
+        if row["stall"]:
+            print(f"  BEYOND STALL at {row['altitude']:.0f} m, {row['speed']:.1f} m/s "
+                  f"(linear model extrapolated): {row['stall']}")
     for rows_, along, name in ((by_speed, "speed", "modes_speed.png"),
                                (by_altitude, "altitude", "modes_altitude.png")):
         path = mode_variation_figure(rows_, args.out / name,

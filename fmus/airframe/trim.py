@@ -13,6 +13,11 @@ zero of the model's own derivative function, so the trim holds in the simulation
 
 Solved by Newton's method with a central-difference Jacobian until every residual force
 (and moment over the MAC) is below ``tolerance`` times the weight.
+
+A trim beyond stall is refused (:class:`StallError`, naming the limit): a wing-body lift
+coefficient above C_Lmax = cl_max_clean + cl_max_flap * flap, or an angle of attack above
+alpha_stall (both in the data's ``[airframe.envelope]``). The analyses that sweep speeds
+trim with ``check_stall=False`` and flag such points instead (:func:`stall_problems`).
 """
 
 from __future__ import annotations
@@ -28,6 +33,40 @@ from .equations_of_motion import FlightModel, quaternion_from_euler
 
 class TrimError(ValueError):
     """No steady flight at the requested condition (or Newton's method did not converge)."""
+
+
+class StallError(TrimError):
+    """The steady flight asked for needs more lift than the wing gives before it stalls."""
+
+
+def cl_max(data_values, flap: float) -> float:
+    """Maximum wing-body lift coefficient at a flap angle (rad)."""
+    return data_values["cl_max_clean"] + data_values["cl_max_flap"] * flap
+
+
+def stall_problems(model: FlightModel, alpha: float, speed: float, altitude: float) -> list[str]:
+    """What is beyond stall at angle of attack ``alpha`` (the model's controls as set)."""
+    v = model.aero.data_values
+    _, _, rho, sound = atmosphere(altitude)
+    qbar = 0.5 * rho * speed * speed
+    lift_wb = model.aero.lift(alpha, speed, qbar, 0.0, speed / sound)[0]
+    cl_wb = lift_wb / (qbar * model.aero.s)
+    problems = []
+    limit = cl_max(v, model.flap)
+    if cl_wb > limit:
+        problems.append(f"wing-body C_L {cl_wb:.3f} exceeds C_Lmax {limit:.3f} at flap "
+                        f"{math.degrees(model.flap):.1f} deg (cl_max_clean + cl_max_flap * flap)")
+    if alpha > v["alpha_stall"]:
+        problems.append(f"angle of attack {math.degrees(alpha):.2f} deg exceeds the stall angle "
+                        f"alpha_stall {math.degrees(v['alpha_stall']):.2f} deg")
+    return problems
+
+
+def _refuse_stall(model, solution, speed, altitude):
+    problems = stall_problems(model, solution.alpha, speed, altitude)
+    if problems:
+        raise StallError(f"beyond stall at {speed:.1f} m/s, {altitude:.0f} m: "
+                         + "; ".join(problems))
 
 
 @dataclass(frozen=True)
@@ -72,7 +111,7 @@ def state_4dof(speed, altitude, gamma, mu, heading, alpha) -> list[float]:
 
 
 def trim_4dof(model: FlightModel, altitude, speed, gamma=0.0, bank=0.0, heading=0.0,
-              flap=0.0, tolerance=1e-12) -> Trim:
+              flap=0.0, tolerance=1e-12, check_stall=True) -> Trim:
     """Trim the 4-DOF model (the model's mass must be set; its controls are overwritten)."""
     m, c = model.mass, model.aero.c
     twist = (model.twist_stbd, model.twist_port)
@@ -88,8 +127,13 @@ def trim_4dof(model: FlightModel, altitude, speed, gamma=0.0, bank=0.0, heading=
     x, r, iterations = _newton(residual, guess, (1e-6, 1e-6, 1.0), tolerance)
     alpha, delta_t, thrust = (float(v) for v in x)
     model.set_controls(0.5 * thrust, 0.5 * thrust, delta_t, 0.0, 0.0, flap, *twist)
-    return Trim(alpha, delta_t, thrust, state_4dof(speed, altitude, gamma, bank, heading, alpha),
-                float(np.max(np.abs(r))), iterations=iterations, residuals=[float(v) for v in r])
+    solution = Trim(alpha, delta_t, thrust,
+                    state_4dof(speed, altitude, gamma, bank, heading, alpha),
+                    float(np.max(np.abs(r))), iterations=iterations,
+                    residuals=[float(v) for v in r])
+    if check_stall:
+        _refuse_stall(model, solution, speed, altitude)
+    return solution
 
 
 def pitch_attitude(alpha, beta, gamma, phi) -> float:
@@ -110,7 +154,7 @@ def state_6dof(speed, altitude, gamma, phi, heading, alpha, beta, turn_rate) -> 
 
 
 def trim_6dof(model: FlightModel, altitude, speed, gamma=0.0, bank=0.0, heading=0.0,
-              flap=0.0, tolerance=1e-12) -> Trim:
+              flap=0.0, tolerance=1e-12, check_stall=True) -> Trim:
     """Trim the 6-DOF model in a steady coordinated (possibly turning, climbing) flight."""
     m, c = model.mass, model.aero.c
     twist = (model.twist_stbd, model.twist_port)
@@ -124,17 +168,21 @@ def trim_6dof(model: FlightModel, altitude, speed, gamma=0.0, bank=0.0, heading=
         return [d[0] / G0, d[1] / G0, d[2] / G0, d[3] * moment_scale[0],
                 d[4] * moment_scale[1], d[5] * moment_scale[2], extra["accel"][1] / G0]
 
-    longitudinal = trim_4dof(model, altitude, speed, gamma, 0.0, heading, flap)
+    longitudinal = trim_4dof(model, altitude, speed, gamma, 0.0, heading, flap,
+                             check_stall=False)
     guess = (longitudinal.alpha, 0.0, longitudinal.delta_t, longitudinal.thrust, 0.0, 0.0,
              G0 * math.tan(bank) / speed)
     x, r, iterations = _newton(residual, guess, (1e-6, 1e-6, 1e-6, 1.0, 1e-6, 1e-6, 1e-6),
                                tolerance)
     alpha, beta, delta_t, thrust, xi, zeta, turn_rate = (float(v) for v in x)
     model.set_controls(0.5 * thrust, 0.5 * thrust, delta_t, xi, zeta, flap, *twist)
-    return Trim(alpha, delta_t, thrust,
-                state_6dof(speed, altitude, gamma, bank, heading, alpha, beta, turn_rate),
-                float(np.max(np.abs(r))), beta, xi, zeta, turn_rate, iterations,
-                [float(v) for v in r])
+    solution = Trim(alpha, delta_t, thrust,
+                    state_6dof(speed, altitude, gamma, bank, heading, alpha, beta, turn_rate),
+                    float(np.max(np.abs(r))), beta, xi, zeta, turn_rate, iterations,
+                    [float(v) for v in r])
+    if check_stall:
+        _refuse_stall(model, solution, speed, altitude)
+    return solution
 
 
 def _initial_guess(model, altitude, speed, gamma, bank):
@@ -150,9 +198,9 @@ def _initial_guess(model, altitude, speed, gamma, bank):
 
 
 def trim(model: FlightModel, dof: int, altitude, speed, gamma=0.0, bank=0.0, heading=0.0,
-         flap=0.0, tolerance=1e-12) -> Trim:
+         flap=0.0, tolerance=1e-12, check_stall=True) -> Trim:
     """Trim the 4-DOF (``dof=4``) or 6-DOF (``dof=6``) model."""
     solver = {4: trim_4dof, 6: trim_6dof}.get(dof)
     if solver is None:
         raise ValueError(f"equations of motion must be 4 or 6 (DOF), not {dof}")
-    return solver(model, altitude, speed, gamma, bank, heading, flap, tolerance)
+    return solver(model, altitude, speed, gamma, bank, heading, flap, tolerance, check_stall)

@@ -151,6 +151,12 @@ def test_manoeuvre_point_by_hand_to_well_below_its_pitch_rate_term():
     assert margins.cg == pytest.approx(-model.x_cg / 5.31, rel=1e-15)
     assert margins.static_margin == pytest.approx(margins.neutral_point - margins.cg, rel=1e-15)
     assert margins.manoeuvre_margin == pytest.approx(margins.manoeuvre_point - margins.cg, rel=1e-15)
+    # at Mach 0.5 the tail's slope is k_M a_T (k_M = 0.79343): the term with it, h_N unchanged
+    slow = stability.margins(model, 11000.0, mach=0.5)
+    k_term = rho * 40.0 * 3.5 * 0.79343 * arm ** 2 / (
+        2 * 5.31 * (model.mass - rho * 40.0 * 3.5 * 0.79343 * arm / 2))
+    assert slow.neutral_point == margins.neutral_point
+    assert slow.manoeuvre_point - slow.neutral_point == pytest.approx(k_term, abs=5e-7)
 
 
 def test_lift_slopes_scale_with_the_swept_wing_prandtl_glauert_factor():

@@ -52,3 +52,26 @@ def test_another_aircraft_by_its_data_file_alone(tmp_path, capsys):
     # 1.2 x the wing area at the same weight: the wing-body lift coefficient falls to ~1/1.2
     zero_lift = -2.0
     assert (alphas[1] - zero_lift) / (alphas[0] - zero_lift) == pytest.approx(1 / 1.2, rel=0.03)
+
+
+@pytest.mark.parametrize("altitude, speed", [("11000", "110"), ("0", "40")])
+def test_trim_beyond_stall_is_refused_naming_the_limit(altitude, speed, capsys):
+    # C_L = W / (q S) is 2.5 at 110 m/s, 11 km and 5.6 at 40 m/s at sea level: both far
+    # beyond C_Lmax 1.40, where the linear model used to trim at alpha 24-72 deg
+    assert run("airframe", "trim", "--altitude", altitude, "--airspeed", speed) == 2
+    message = capsys.readouterr().err
+    assert "beyond stall" in message and "C_Lmax 1.400" in message
+    assert "cl_max_clean" in message and "alpha_stall" in message
+    assert run("airframe", "modes", "--altitude", altitude, "--airspeed", speed) == 2
+
+
+def test_drag_curve_flags_speeds_beyond_stall(tmp_path, capsys):
+    assert run("airframe", "drag-curve", "--out", str(tmp_path), "--from-speed", "120",
+               "--to-speed", "240", "--points", "3") == 0
+    printed = capsys.readouterr().out
+    rows = [line for line in printed.splitlines()
+            if line.split()[:1] in (["120.0"], ["180.0"], ["240.0"]) and "m/s" not in line]
+    assert len(rows) == 3 and "BEYOND STALL" in rows[0] and "BEYOND STALL" not in rows[1]
+    assert "120.0 m/s is beyond stall" in printed
+    # the optimal CG (4.82-4.84) lies aft of the envelope and of the neutral point: said so
+    assert "WARNING: h_D lies outside the CG envelope" in printed

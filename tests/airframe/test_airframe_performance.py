@@ -102,14 +102,27 @@ def test_constant_lift_and_cruise_climb_ranges_against_quadrature():
     assert endurance == pytest.approx(breguet / CRUISE_SPEED, rel=1e-12)
 
 
-def test_fuel_to_carry_fuel_by_hand():
+def test_fuel_to_carry_fuel_of_the_cruise_climb_by_hand():
     # R = 5000 km, V = 230 m/s, E = 17, c = 1.6e-5: x = R c g / (V E) = 0.200648;
     # fuel = m1 (e^x - 1) = 0.222194 m1, of which m1 (e^x - 1 - x) = 0.021546 m1 carries fuel
     x = 5.0e6 * TSFC * G0 / (230.0 * 17.0)
     assert x == pytest.approx(0.200648, abs=1e-6)
-    assert performance.fuel_for_range(5.0e6, 230.0, 17.0, TSFC, 1.0) == pytest.approx(0.222194, abs=2e-6)
-    assert performance.fuel_to_carry_fuel(5.0e6, 230.0, 17.0, TSFC, 1.0) == pytest.approx(0.021546, abs=2e-6)
+    assert performance.fuel_for_range_cruise_climb(5.0e6, 230.0, 17.0, TSFC, 1.0) == \
+        pytest.approx(0.222194, abs=2e-6)
+    assert performance.fuel_to_carry_fuel_cruise_climb(5.0e6, 230.0, 17.0, TSFC, 1.0) == \
+        pytest.approx(0.021546, abs=2e-6)
     assert performance.range_cruise_climb(230.0, 17.0, TSFC, 1.222194, 1.0) == pytest.approx(5.0e6, rel=2e-6)
+
+
+def test_fuel_to_carry_fuel_is_4_107_4_108_against_quadrature():
+    # constant altitude and speed from 100 t to 80 t: endurance t = integral of dm / (c D(m));
+    # weightless fuel burns c D(m1) t (4.107); the penalty is the rest (4.108)
+    m0, m1, v = 100000.0, 80000.0, CRUISE_SPEED
+    endurance, _ = quad(lambda m: 1.0 / (TSFC * POLAR.drag(m * G0, RHO, v)), m1, m0, epsrel=1e-13)
+    weightless = TSFC * POLAR.drag(m1 * G0, RHO, v) * endurance
+    got = performance.fuel_to_carry_fuel(POLAR, RHO, v, TSFC, m0, m1)
+    assert got == pytest.approx((weightless, m0 - m1 - weightless), rel=1e-10)
+    assert 0.0 < got[1] < 0.2 * (m0 - m1)     # a penalty, smaller than the burn
 
 
 def test_sar_and_specific_endurance():
@@ -117,19 +130,27 @@ def test_sar_and_specific_endurance():
     assert performance.specific_endurance(58000.0, TSFC) == pytest.approx(1 / (TSFC * 58000))
 
 
-def test_optimal_cg_minimises_the_trimmed_induced_drag():
+def test_optimal_cg_minimises_the_trim_drag_of_4_78_and_is_flagged_outside_the_envelope():
     model = default_model()
     aero = model.aero
     qs = 0.5 * RHO * CRUISE_SPEED ** 2 * aero.s
-    cl = model.mass * G0 / qs
-    best = drag.optimal_cg(aero, cl)
+    weight = model.mass * G0
+    best = drag.optimal_cg(model)
 
-    def induced(h):
-        # tail lift for moment balance at CG h (aerodynamic moments only), then the induced drag
-        ratio = aero.s_t / aero.s
-        x = -h * aero.c
-        cl_t = (aero.c * aero.cm0 + cl * (aero.x_wb - x)) / (ratio * (aero.x_wb - aero.x_t))
-        cl_wb = cl - ratio * cl_t
-        return aero.k_wb * cl_wb ** 2 + ratio * aero.k_t * cl_t ** 2
+    def drag_4_78(h):
+        # 4.77 (M_0 neglected): L_WB = (l_T / l) W, L_T = (l_WB / l) W about CG h; 4.78
+        l_wb = h * aero.c - 0.12 * aero.c           # CG aft of the wing-body centre
+        l = 19.33 - 0.12 * aero.c                   # wing-body to tail centre
+        lift_wb, lift_t = (l - l_wb) / l * weight, l_wb / l * weight
+        return (qs * 0.018 + 0.047 * lift_wb ** 2 / qs
+                + 0.0942 * lift_t ** 2 / (qs * 40.0 / 180.0))
 
-    assert _argmin(induced, -1.0, 2.0) == pytest.approx(best, abs=1e-6)
+    assert _argmin(drag_4_78, -1.0, 2.0) == pytest.approx(best.cg, abs=1e-6)
+    # 4.82 by hand: 0.047 x 40 / (0.0942 x 180 + 0.047 x 40) = 0.099809; h_D = 0.12 + l/c x that
+    assert best.lift_share == pytest.approx(1.88 / (16.956 + 1.88), rel=1e-12)
+    assert best.cg == pytest.approx(0.12 + (19.33 - 0.6372) / 5.31 * 0.099809, abs=1e-6)
+    assert best.drag_factor == pytest.approx(0.047 * 0.0942 / (16.956 + 1.88), rel=1e-12)
+    # about 47% MAC: aft of the 38% limit and of the neutral point (4.85: neutral stability)
+    assert best.aft_limit == pytest.approx(0.38, abs=1e-4)
+    assert best.cg > best.aft_limit and best.cg > best.neutral_point
+    assert len(best.warnings) == 2 and "outside the CG envelope" in best.warnings[0]

@@ -235,12 +235,16 @@ __all__ = ["Mode", "Approximations", "jacobian", "linearise", "identify_modes",
 
 
 def modes_over_conditions(model: FlightModel, dof: int, conditions) -> list[dict]:
-    """Modes and approximations over (altitude, speed) pairs: their variation (4.133)."""
-    from ..trim import trim
+    """Modes and approximations over (altitude, speed) pairs: their variation (4.133).
+
+    A condition beyond stall is linearised all the same and flagged (``row["stall"]``).
+    """
+    from ..trim import stall_problems, trim
     rows = []
     for altitude, speed in conditions:
-        solution = trim(model, dof, altitude, speed)
+        solution = trim(model, dof, altitude, speed, check_stall=False)
         modes = by_name(identify_modes(linearise(model, solution, dof), dof))
         rows.append({"altitude": altitude, "speed": speed, "modes": modes,
-                     "approximations": approximations(model, solution)})
+                     "approximations": approximations(model, solution),
+                     "stall": "; ".join(stall_problems(model, solution.alpha, speed, altitude))})
     return rows
