@@ -29,8 +29,10 @@ class EngineSystem:
         self._n = len(self.scale)
         self._k = engine.speed_index
         self._kp = engine.delivery_pressure_index
+        self._hp = engine.hp_speed_index
         self._lower = engine.lower_bounds   # the integrator (last) is not bounded
-        self._solver = Ros2(self._rhs)
+        self._upper = engine.upper_bounds
+        self._solver = Ros2(self._rhs, acceptable=self._acceptable)
         self.lit = True
         self.inputs = None
         self.inlet = None
@@ -55,7 +57,7 @@ class EngineSystem:
         if self.mode == 1:
             return self.supply * self.fuel_flow_demand if self.lit else 0.0, self.fuel_flow_demand, 0.0
         command, d_integrator = self.control.command(
-            integrator, self.demand, y[self._k], y[self._kp], self.inlet.temperature)
+            integrator, self.demand, y[self._k], y[self._hp], y[self._kp], self.inlet.temperature)
         if not self.lit:   # flamed out: the integrator waits on the schedule for the relight
             return 0.0, command, (command - integrator) / TRACKING_TIME
         return self.supply * command, command, d_integrator
@@ -67,6 +69,13 @@ class EngineSystem:
             if y[i] < bound:
                 y[i] = bound
         return y
+
+    def _acceptable(self, u):
+        """Finite, above the lower bounds, temperatures within the gas data."""
+        for a, low, high in zip(u, self._lower, self._upper):
+            if not low <= a <= high:
+                return False
+        return u[-1] == u[-1]
 
     def _rhs(self, u):
         y = self._state(u)
@@ -111,11 +120,11 @@ class EngineSystem:
         y = self._state(self.u)
         burnt, command, _ = self._fuel(y, y[-1])
         available = self.supply * command
-        lit = self.control.lit_after(self.lit, available, y[self._k], y[self._kp],
+        lit = self.control.lit_after(self.lit, available, y[self._hp], y[self._kp],
                                      self.inlet.temperature) if self.mode == 0 else available > 0.0
         f0 = self._f_u if (self._f_key == (self.inputs, self.lit) and lit == self.lit) else None
         self.lit = lit
-        u = self._solver.step(self.u, h, [*self.inputs, lit], f0)
+        u = self._solver.advance(self.u, h, [*self.inputs, lit], f0)
         if not all(map(math.isfinite, u)):
             raise FloatingPointError("the engine equations produced a non-finite state")
         self.u = u

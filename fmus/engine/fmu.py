@@ -24,6 +24,7 @@ from .dynamics import EngineSystem
 from .fuel_control import FuelControl, control_problems
 from .specification import DATA_DIR, EngineDesignError, load_specification
 from .steady import SteadyStateError
+from .turbofan import Turbofan
 from .turbojet import Turbojet
 
 _MODES = (0, 1)
@@ -116,7 +117,7 @@ def _ports(spec_file, start, model) -> PortTable:
 
 class _EngineSlave(UnitSlave):
     role = "Engine"
-    bundle_data = ("data/turbojet.toml", "data/engine_maps",
+    bundle_data = ("data/turbojet.toml", "data/turbofan.toml", "data/engine_maps",
                    "data/gas_species.toml")
     state_attributes = ("_u", "_lit", "_throttle_warned", "_solver_state")
     default_experiment_times = (0.0, 30.0, 0.02)
@@ -222,3 +223,14 @@ class TurbojetSlave(_EngineSlave):
     spec_file = "turbojet.toml"
     _parameter_names = _names("turbojet.toml")
     ports = _ports("turbojet.toml", cruise_start(Turbojet, "turbojet.toml"), "Turbojet")
+
+
+class TurbofanSlave(_EngineSlave):
+    model_name = "Turbofan"
+    description = ("Two-spool unmixed high-bypass turbofan after Diston ch. 5: split fan, component "
+                   "maps, the book's transient dynamics (NL, NH, W2, W21, P02, P021, P03, P05, P06, "
+                   "T04), PI fuel control on NL")
+    engine_class = Turbofan
+    spec_file = "turbofan.toml"
+    _parameter_names = _names("turbofan.toml")
+    ports = _ports("turbofan.toml", cruise_start(Turbofan, "turbofan.toml"), "Turbofan")

@@ -9,8 +9,11 @@ schedules, fuel-supply limit, flameout and relight.
 - A PI governor on the speed error gives the fuel flow, held between the deceleration and
   acceleration schedules: fuel ratio units Wf / (P_delivery sqrt(theta)) within
   (1 - deceleration_margin) and (1 + acceleration_margin) times those of the steady
-  operating line at the same corrected speed (the steady line is solved at the design
-  inlet conditions when the engine is designed). The acceleration margin keeps transient
+  operating line at the same corrected HP spool speed (the steady line is solved at the
+  design inlet conditions when the engine is designed; the HP spool, which sets the
+  delivery pressure, is the schedule's abscissa, so a windmilling turbofan with a slow
+  core is fuelled for its core). Below the steady line's lowest speed the schedule holds
+  its largest value (a starting schedule for relights). The acceleration margin keeps transient
   fuelling away from surge and over-temperature, the deceleration margin away from lean
   blow-out. Back-calculation (time constant ``TRACKING_TIME``) stops the integrator
   winding up on a schedule.
@@ -72,14 +75,14 @@ class FuelControl:
     def _steady_line(self):
         """Corrected fuel ratio units of the steady line at the design inlet, by speed."""
         e = self.engine
-        k = e.delivery_pressure_index
+        k, hp = e.delivery_pressure_index, e.hp_speed_index
         top = max(self.max, 1.0) + 0.02
-        speeds = [top - (top - (self.idle - 0.1)) * j / 9 for j in range(10)]
-        ratio_units = []
-        y, wf = e.design_state, e.design_fuel_flow
-        for n in speeds:
-            y, wf = steady_state(e, e.design_inlet, n, steps=2 if ratio_units else 1)
+        speeds, ratio_units = [], []
+        for j in range(10):
+            y, wf = steady_state(e, e.design_inlet, top - (top - (self.idle - 0.1)) * j / 9)
+            speeds.append(y[hp])
             ratio_units.append(wf / y[k])
+        self._low_ratio_units = max(ratio_units)
         return speeds[::-1], ratio_units[::-1]
 
     def speed_demand(self, throttle: float, inlet_temperature: float) -> float:
@@ -88,27 +91,31 @@ class FuelControl:
         speed = corrected * math.sqrt(inlet_temperature / self._t01d)
         return speed if speed < self.max_speed else self.max_speed
 
-    def steady_fuel(self, speed: float, delivery_pressure: float, inlet_temperature: float) -> float:
-        """Fuel flow of the steady line at this speed and delivery pressure (ratio units)."""
+    def steady_fuel(self, hp_speed: float, delivery_pressure: float, inlet_temperature: float) -> float:
+        """Fuel flow of the steady line at this HP speed and delivery pressure (ratio units)."""
         root_theta = math.sqrt(inlet_temperature / self._t01d)
-        ru = _interp(self.schedule_speed, self.schedule_ratio_units,
-                     min(max(speed / root_theta, self.schedule_speed[0]), self.schedule_speed[-1]))
+        n = hp_speed / root_theta
+        speeds = self.schedule_speed
+        if n <= speeds[0]:
+            ru = self._low_ratio_units
+        else:
+            ru = _interp(speeds, self.schedule_ratio_units, n if n < speeds[-1] else speeds[-1])
         return ru * delivery_pressure * root_theta
 
-    def command(self, integrator: float, demand: float, speed: float, delivery_pressure: float,
-                inlet_temperature: float) -> tuple[float, float]:
+    def command(self, integrator: float, demand: float, speed: float, hp_speed: float,
+                delivery_pressure: float, inlet_temperature: float) -> tuple[float, float]:
         """(fuel flow commanded, d integrator/dt) of the PI governor within the schedules."""
         error = demand - speed
         unlimited = integrator + self.kp * error
-        steady = self.steady_fuel(speed, delivery_pressure, inlet_temperature)
+        steady = self.steady_fuel(hp_speed, delivery_pressure, inlet_temperature)
         low, high = self.decel * steady, self.accel * steady
         flow = low if unlimited < low else high if unlimited > high else unlimited
         return flow, self.ki * error + (flow - unlimited) / TRACKING_TIME
 
-    def lit_after(self, lit: bool, available: float, speed: float, delivery_pressure: float,
+    def lit_after(self, lit: bool, available: float, hp_speed: float, delivery_pressure: float,
                   inlet_temperature: float) -> bool:
         """Whether the flame burns, given the fuel flow ``available`` (hysteresis)."""
-        steady = self.steady_fuel(speed, delivery_pressure, inlet_temperature)
+        steady = self.steady_fuel(hp_speed, delivery_pressure, inlet_temperature)
         if lit:
             return available > self.flameout * steady
         return available > self.relight * steady

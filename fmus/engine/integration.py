@@ -12,7 +12,11 @@ approximation of the Jacobian and L-stable with the exact one:
 The Jacobian is estimated by forward differences in scaled states and kept while the
 state stays within ``refresh_distance`` (scaled, max norm) of where it was taken and the
 caller's key (inputs, regime) is unchanged, so a steady engine costs two derivative
-evaluations per step. Everything is plain Python on short lists (no numpy: for 5 to 11
+evaluations per step. ``advance`` controls the step: the difference between the
+second-order result and the embedded first-order one, y + h k1, estimates the local
+error; a step whose estimate exceeds ``tolerance`` (scaled states), or that leaves the
+caller's domain, is halved (recursively, at most ``max_depth`` times), so sudden events
+(a relight, a throttle slam) are resolved while smooth running keeps one step. Everything is plain Python on short lists (no numpy: for 5 to 11
 states list arithmetic is faster than array calls).
 """
 
@@ -69,15 +73,20 @@ def lu_solve(lu, piv, b):
 class Ros2:
     """ROS2 on ``f(u) -> du/dt`` in scaled states ``u`` (lists of floats)."""
 
-    def __init__(self, f, refresh_distance: float = 0.02, max_age: int = 50):
+    def __init__(self, f, refresh_distance: float = 0.02, max_age: int = 50,
+                 tolerance: float = 5e-3, max_depth: int = 8, acceptable=None):
         self.f = f
         self.refresh_distance = refresh_distance
         self.max_age = max_age
+        self.tolerance = tolerance
+        self.max_depth = max_depth
+        self.acceptable = acceptable or (lambda u: True)
         self.jacobian_evaluations = 0
         self.reset()
 
     def reset(self):
         self._lu = None
+        self._jac = None
         self._key = None
         self._u_j = None
         self._age = 0
@@ -87,14 +96,16 @@ class Ros2:
         if self._lu is None:
             return None
         lu, piv = self._lu
-        return [[list(row) for row in lu], list(piv), list(self._key), list(self._u_j), self._h, self._age]
+        return [[list(row) for row in lu], list(piv), list(self._key), list(self._u_j), self._h,
+                self._age, [list(row) for row in self._jac]]
 
     def set_state(self, state):
         if state is None:
             self.reset()
             return
-        lu, piv, key, u_j, h, age = state
+        lu, piv, key, u_j, h, age, jac = state
         self._lu = ([list(row) for row in lu], list(piv))
+        self._jac = [list(row) for row in jac]
         self._key, self._u_j, self._h, self._age = list(key), list(u_j), h, age
 
     def jacobian(self, u, f0):
@@ -109,22 +120,41 @@ class Ros2:
         self.jacobian_evaluations += 1
         return [[cols[j][i] for j in range(n)] for i in range(n)]
 
+    def advance(self, u, h, key=None, f0=None, depth=0):
+        """u after a step ``h``, halved where the error estimate or the domain demands."""
+        try:
+            result, error = self.step(u, h, key, f0)
+            ok = error <= self.tolerance and self.acceptable(result)
+        except (ValueError, ZeroDivisionError, OverflowError):
+            ok, result = False, None
+        if ok:
+            return result
+        if depth >= self.max_depth:
+            if result is None:
+                raise FloatingPointError(f"no acceptable step down to {h:.3g} s")
+            return result
+        middle = self.advance(u, 0.5 * h, key, f0, depth + 1)
+        return self.advance(middle, 0.5 * h, key, None, depth + 1)
+
     def step(self, u, h, key=None, f0=None):
-        """One step of size ``h`` from ``u``; ``f0`` = f(u) when the caller already has it."""
+        """(u after one step ``h`` from ``u``, error estimate); ``f0`` = f(u) if known."""
         if f0 is None:
             f0 = self.f(u)
-        if (self._lu is None or key != self._key or self._age >= self.max_age
-                or max(abs(a - b) for a, b in zip(u, self._u_j)) > self.refresh_distance
-                or h != self._h):
-            jac = self.jacobian(u, f0)
+        if (self._jac is None or key != self._key or self._age >= self.max_age
+                or max(abs(a - b) for a, b in zip(u, self._u_j)) > self.refresh_distance):
+            self._jac = self.jacobian(u, f0)
+            self._key, self._u_j, self._age, self._h = key, list(u), 0, None
+        if h != self._h:
             gh = GAMMA * h
+            jac = self._jac
             n = len(u)
             m = [[(1.0 if i == j else 0.0) - gh * jac[i][j] for j in range(n)] for i in range(n)]
             self._lu = lu_factor(m)
-            self._key, self._u_j, self._h, self._age = key, list(u), h, 0
+            self._h = h
         self._age += 1
         lu, piv = self._lu
         k1 = lu_solve(lu, piv, f0)
         f1 = self.f([a + h * b for a, b in zip(u, k1)])
         k2 = lu_solve(lu, piv, [a - 2.0 * b for a, b in zip(f1, k1)])
-        return [a + 0.5 * h * (3.0 * b + c) for a, b, c in zip(u, k1, k2)]
+        error = 0.5 * h * max(abs(b + c) for b, c in zip(k1, k2))   # |y2 - (y + h k1)|
+        return [a + 0.5 * h * (3.0 * b + c) for a, b, c in zip(u, k1, k2)], error

@@ -42,7 +42,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 MAP_DIR = Path(__file__).resolve().parent.parent / "data" / "engine_maps"
-EFFICIENCY_FLOOR = 0.05  #: efficiencies are never looked up below this (far off-design)
+EFFICIENCY_FLOOR = 0.3  #: efficiencies are never looked up below this (far off-design, windmilling)
 
 
 class MapError(ValueError):

@@ -51,27 +51,41 @@ def solve_speed(engine, inlet: InletConditions, speed: float, guess=None, guess_
     return y, wf
 
 
-def steady_state(engine, inlet: InletConditions, corrected_speed: float, steps: int = 8):
-    """Steady state at relative corrected speed ``corrected_speed`` of the governed spool,
-    by continuation from the design point (similar states at each inlet condition)."""
+def steady_state(engine, inlet: InletConditions, corrected_speed: float, steps: int = 4):
+    """Steady state at relative corrected speed ``corrected_speed`` of the governed spool.
+
+    Continuation from the design point: first to the inlet conditions at the design
+    corrected speed (nearly a similarity transformation, ``steps`` steps), then along the
+    speed in steps of at most 0.1.
+    """
     design_inlet = engine.design_inlet
     y, wf = list(engine.design_state), engine.design_fuel_flow
     prev_inlet = design_inlet
+    path = []
     for j in range(1, steps + 1):
         s = j / steps
+        if j == steps:
+            path.append((inlet, 1.0))
+            break
         p = design_inlet.pressure * (inlet.pressure / design_inlet.pressure) ** s
         t = design_inlet.temperature * (inlet.temperature / design_inlet.temperature) ** s
         pa = design_inlet.ambient_pressure * (inlet.ambient_pressure / design_inlet.ambient_pressure) ** s
-        v = inlet.flight_speed * s
-        step_inlet = InletConditions(pa, inlet.ambient_temperature, inlet.mach * s, p, t,
-                                     _h(t), v) if j < steps else inlet
-        nc = 1.0 + (corrected_speed - 1.0) * s
-        speed = nc * math.sqrt(t / engine.design_inlet.temperature)
+        path.append((InletConditions(pa, inlet.ambient_temperature, inlet.mach * s, p, t, _h(t),
+                                     inlet.flight_speed * s), 1.0))
+    if inlet == design_inlet:
+        path = []
+    n_speed = max(1, math.ceil(abs(corrected_speed - 1.0) / 0.1 - 1e-9))
+    path += [(inlet, 1.0 + (corrected_speed - 1.0) * j / n_speed) for j in range(1, n_speed + 1)]
+    prev_nc = 1.0
+    for step_inlet, nc in path:
+        root_theta = math.sqrt(step_inlet.temperature / design_inlet.temperature)
         guess = engine.similar_state(step_inlet, y, prev_inlet)
-        guess[engine.speed_index] = speed
-        d, th = p / prev_inlet.pressure, t / prev_inlet.temperature
-        y, wf = solve_speed(engine, step_inlet, speed, guess, wf * d * math.sqrt(th))
-        prev_inlet = step_inlet
+        d, th = step_inlet.pressure / prev_inlet.pressure, step_inlet.temperature / prev_inlet.temperature
+        ratio = nc / prev_nc
+        guess[engine.speed_index] = nc * root_theta
+        y, wf = solve_speed(engine, step_inlet, nc * root_theta, guess,
+                            wf * d * math.sqrt(th) * ratio ** 3)
+        prev_inlet, prev_nc = step_inlet, nc
     return y, wf
 
 

@@ -25,11 +25,10 @@ steady state of 5.106 is the combustor's energy balance.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
-
 from . import combustor, duct, gas, nozzle
 from .inlet import InletConditions, design_inlet
 from .maps import MapError, ModifiedCompressorMap, ScaledTurbineMap, load_map
+from .performance import Performance, Station
 from .shaft import MIN_SPEED
 from .specification import EngineDesignError, common_problems, defaults
 from .turbine import pressure_ratio_for_work
@@ -41,45 +40,6 @@ STATE_UNITS = ("1", "kg/s", "Pa", "Pa", "K")
 _polytropic = gas.polytropic_temperature
 _enthalpy = gas.enthalpy
 _sqrt = math.sqrt
-
-
-@dataclass(frozen=True)
-class Station:
-    name: str
-    mass_flow: float
-    pressure: float
-    temperature: float
-    enthalpy: float
-    far: float = 0.0
-
-    @property
-    def energy_flow(self) -> float:
-        return self.mass_flow * self.enthalpy
-
-
-@dataclass(frozen=True)
-class Performance:
-    """What an engine delivers at one state (the FMU outputs and more)."""
-
-    net_thrust: float
-    gross_thrust: float
-    ram_drag: float
-    fuel_flow: float
-    shaft_speed: float
-    shaft_speed_lp: float
-    exhaust_gas_temperature: float
-    inlet_mass_flow: float
-    stations: tuple[Station, ...]
-    balances: tuple[tuple[str, float, float], ...]   #: (equation, inflow, outflow) pairs
-    compressor_point: tuple[float, float, float]      #: (relative speed, Q1, P02/P01)
-
-    @property
-    def tsfc(self) -> float:
-        return self.fuel_flow / self.net_thrust if self.net_thrust > 1.0 else 0.0
-
-    @property
-    def max_relative_residual(self) -> float:
-        return max(abs(a - b) / max(abs(a), abs(b), 1e-300) for _, a, b in self.balances)
 
 
 def parameter_problems(p: dict) -> list[str]:
@@ -108,7 +68,7 @@ class Turbojet:
     state_names = STATE_NAMES
     state_units = STATE_UNITS
     speed_index = 0          #: the governed spool in the state vector
-    lp_speed_index = 0
+    hp_speed_index = 0           #: the spool whose speed the fuel schedules follow
     delivery_pressure_index = 2   #: the pressure of the fuel ratio units Wf / P02
     #: rough time constants (s) normalising the rates in steady-state solves
     time_scales = (1.0, 1e-3, 1e-3, 1e-3, 1e-3)
@@ -184,6 +144,8 @@ class Turbojet:
         self.design_state = [1.0, w1, p02, p04, t03]
         self.design_fuel_flow = wf
         self.state_scale = list(self.design_state)
+        #: highest scaled states a step may reach (the hot gas below the gas data's T_MAX)
+        self.upper_bounds = (10.0,) * (len(self.design_state) - 1) + (gas.T_MAX / t03,)
         self.design_stations = (
             Station("1", w1, p01, t01, h01), Station("2", w1, p02, t02, h02),
             Station("3", w3, p03, t03, h03, far), Station("4", w3, p04, t04, h04, far),
@@ -225,6 +187,8 @@ class Turbojet:
         far = wf / w2 if w2 > 0.0 else 0.0
         if far > gas.FAR_MAX:
             far = gas.FAR_MAX
+        elif far < 0.0:      # a trial point of a solver
+            far = 0.0
         h03 = _enthalpy(t03, far)
         q2 = w2 * _sqrt(t02) / p02
         p03 = p02 * (1.0 - (self.f_cold + self.f_hot * (t03 / t02 - 1.0)) * q2 * q2)

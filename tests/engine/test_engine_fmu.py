@@ -13,7 +13,7 @@ from fmus.engine.specification import DATA_DIR
 from helpers import new_instance
 
 H = 0.02
-ENGINES = pytest.mark.parametrize("name", ["Turbojet"])
+ENGINES = pytest.mark.parametrize("name", ["Turbojet", "Turbofan"])
 
 
 def started(built, name, **values):
