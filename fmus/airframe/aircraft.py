@@ -2,16 +2,17 @@
 
 Entries of the form ``{ value, unit, description }`` under ``[airframe.*]`` become the
 Airframe's FMU parameters (the key is the parameter name); the rest (tank table, default
-condition, fuel load) is plain data other units share.
+condition, default fuel state) is plain data other units share. The fuel tanks belong to
+the FuelSystem unit (``fmus/fuel``); the airframe reads only ``[fuel.default_state]``, the
+fuel system's output at the default load and condition.
 """
 
 from __future__ import annotations
 
 import tomllib
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 
-from ..common.fuel_load import fill_in_order, fuel_mass_properties
 from ..common.mass_properties import MassProperties, combine
 
 DATA_FILE = Path(__file__).resolve().parent.parent / "data" / "generic_transport.toml"
@@ -43,10 +44,7 @@ class AircraftData:
     """Aircraft parameters by name (``data.wing_area``) plus the shared tables."""
 
     values: dict[str, float]
-    tanks: list[dict] = field(default_factory=list)
-    fuel_density: float = 800.0
-    default_fuel_mass: float = 0.0
-    burn_sequence: list[str] = field(default_factory=list)
+    default_fuel: MassProperties = MassProperties(0.0)
     default_condition: FlightCondition = FlightCondition(11000.0, 230.15)
 
     def __getattr__(self, name):
@@ -60,8 +58,7 @@ class AircraftData:
         unknown = set(values) - set(self.values)
         if unknown:
             raise KeyError(f"unknown aircraft parameters: {sorted(unknown)}")
-        return AircraftData({**self.values, **values}, self.tanks, self.fuel_density,
-                            self.default_fuel_mass, self.burn_sequence, self.default_condition)
+        return AircraftData({**self.values, **values}, self.default_fuel, self.default_condition)
 
     def empty(self) -> MassProperties:
         v = self.values
@@ -79,12 +76,13 @@ class AircraftData:
         """Empty aircraft plus payload (Eqs 6.72-6.76)."""
         return combine([self.empty(), self.payload()])
 
-    def fuel_load(self, mass: float | None = None) -> MassProperties:
-        """Fuel mass properties of ``mass`` kg (default load) filled against the burn order."""
-        mass = self.default_fuel_mass if mass is None else mass
-        masses = fill_in_order(self.tanks, mass, self.fuel_density,
-                               list(reversed(self.burn_sequence)))
-        return fuel_mass_properties(self.tanks, masses, self.fuel_density)
+    def fuel_load(self) -> MassProperties:
+        """The default fuel state: the FuelSystem's fuel at the default load and condition
+        (``[fuel.default_state]``; other loads: :func:`fmus.fuel.default_state.fuel_state`)."""
+        return self.default_fuel
+
+
+_FUEL_STATE = ("mass", "cg_x", "cg_y", "cg_z", "ixx", "iyy", "izz", "ixy", "ixz", "iyz")
 
 
 def parameter_specs(path: Path | str = DATA_FILE) -> list[ParameterSpec]:
@@ -102,11 +100,10 @@ def load_aircraft(path: Path | str = DATA_FILE, **overrides: float) -> AircraftD
     """The aircraft of a data file, with optional parameter overrides."""
     document = _read(path)
     values = {spec.name: spec.value for spec in parameter_specs(path)}
-    fuel = document.get("fuel", {})
+    state = document.get("fuel", {}).get("default_state", {})
+    fuel = MassProperties(*(float(state.get(name, 0.0)) for name in _FUEL_STATE))
     condition = FlightCondition(**document["default_condition"])
-    data = AircraftData(values, fuel.get("tanks", []), float(fuel.get("density", 800.0)),
-                        float(fuel.get("default_mass", 0.0)), fuel.get("burn_sequence", []),
-                        condition)
+    data = AircraftData(values, fuel, condition)
     return data.replace(**overrides) if overrides else data
 
 

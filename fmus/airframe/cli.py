@@ -58,7 +58,12 @@ def _common_options(command) -> None:
 def _model(args) -> FlightModel:
     data = load_aircraft(args.data)
     model = FlightModel(data)
-    model.set_mass(combine([data.zero_fuel(), data.fuel_load(args.fuel_mass)]))
+    if args.fuel_mass is None:
+        fuel = data.fuel_load()
+    else:  # the fuel system's model: the load against the burn sequence at the default pitch
+        from ..fuel.default_state import fuel_state
+        fuel = fuel_state(args.fuel_mass)
+    model.set_mass(combine([data.zero_fuel(), fuel]) if fuel.mass > 0.0 else data.zero_fuel())
     return model
 
 

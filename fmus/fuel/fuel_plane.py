@@ -11,8 +11,8 @@ polyhedron whose mass properties follow from its tetrahedra (Eqs 6.77-6.79).
 
 Between two consecutive vertex heights the cut section changes linearly, so the wet
 volume is a cubic polynomial of h there: the search brackets the height between vertex
-heights (bisection over the sorted vertices), then solves that cubic (Lagrange form
-through four exact evaluations, safeguarded Newton), then checks the result.
+heights (bisection over the sorted vertices), then solves that cubic (through four
+exact evaluations, safeguarded Newton), then checks the result.
 """
 
 from __future__ import annotations
@@ -144,37 +144,31 @@ def height_of_volume(poly: Polyhedron, up, volume: float, capacity: float | None
     return h
 
 
-def _lagrange(knots, values, x):
-    total = slope = 0.0
-    for i, (xi, yi) in enumerate(zip(knots, values)):
-        others = [xj for j, xj in enumerate(knots) if j != i]
-        denominator = math.prod(xi - xj for xj in others)
-        term = math.prod(x - xj for xj in others)
-        derivative = sum(math.prod(x - xk for xk in others if xk is not xj) for xj in others)
-        total += yi * term / denominator
-        slope += yi * derivative / denominator
-    return total, slope
-
-
 def _solve_monotone_cubic(knots, values, target) -> float:
     """Root of the cubic through (knots, values) equal to ``target`` within the bracket:
     Newton steps kept inside a shrinking bracket (bisection when a step leaves it)."""
-    low, high = knots[0], knots[-1]
-    x = low + (high - low) * (target - values[0]) / (values[-1] - values[0])
+    origin, width = knots[0], knots[-1] - knots[0]
+    t = [(k - origin) / width for k in knots]          # 0, 1/3, 2/3, 1
+    c3, c2, c1, c0 = np.polyfit(t, values, 3)          # exact through the four points
+    low, high = 0.0, 1.0
+    x = (target - values[0]) / (values[-1] - values[0])
     for _ in range(60):
-        value, slope = _lagrange(knots, values, x)
-        error = value - target
+        error = ((c3 * x + c2) * x + c1) * x + c0 - target
+        slope = (3.0 * c3 * x + 2.0 * c2) * x + c1
         if error > 0.0:
             high = x
-        else:
+        elif error < 0.0:
             low = x
+        else:
+            break
         step = x - error / slope if slope > 0.0 else 0.5 * (low + high)
-        if not low < step < high:
+        if not low <= step <= high:
             step = 0.5 * (low + high)
-        if abs(step - x) <= 1e-15 * max(1.0, abs(x)):
-            return step
+        if abs(step - x) <= 1e-14:
+            x = step
+            break
         x = step
-    return x
+    return float(origin + width * x)
 
 
 def _bisect(function, low, high, tolerance):

@@ -81,7 +81,7 @@ def load_tanks(path: Path | str = DATA_FILE, fuel: dict | None = None) -> dict[s
         if "position" in entry or "orientation" in entry:
             shape = shape.moved(polyhedron.orientation(*entry.get("orientation", (0.0, 0.0, 0.0))),
                                 entry.get("position", (0.0, 0.0, 0.0)))
-        capacity = solid(shape.vertices, shape.faces).mass
+        capacity = float(solid(shape.vertices, shape.faces).mass)
         feeds = tuple(int(k) for k in entry.get("feeds", ()))
         if not feeds or any(k not in (1, 2) for k in feeds):
             raise TankGeometryError(f"tank {name}: feeds must list engines 1 and/or 2")

@@ -64,6 +64,7 @@ def from_moments(mass: float, cg, second) -> MassProperties:
     """MassProperties from the mass, CG and second moments ``(xx, yy, zz, xy, xz, yz)``
     (integrals of u v dm about the origin): Eq. 6.60 about the origin, then the
     parallel-axis theorem (6.64) to the CG."""
+    mass = float(mass)
     x, y, z = (float(v) for v in cg)
     sxx, syy, szz, sxy, sxz, syz = (float(v) for v in second)
     cxx, cyy, czz = sxx - mass * x * x, syy - mass * y * y, szz - mass * z * z
@@ -100,4 +101,4 @@ def polyhedron(vertices, faces, density: float = 1.0) -> MassProperties:
     volume, first, second = polyhedron_moments(vertices, faces)
     if not volume > 0.0:
         raise ValueError(f"polyhedron volume {volume:.6g} m3 is not positive")
-    return from_moments(density * volume, first / volume, second * density)
+    return from_moments(float(density * volume), first / volume, second * density)

@@ -6,7 +6,6 @@ import pytest
 
 from airframe_setup import AIRCRAFT
 
-from fmus.common.fuel_load import fill_in_order
 from fmus.common.mass_properties import MassProperties, add, combine, cuboid, point_mass, remove
 
 
@@ -73,16 +72,15 @@ def test_empty_plus_payload_is_the_documented_zero_fuel_aircraft():
     assert (zfw.ixx, zfw.iyy, zfw.izz, zfw.ixz) == pytest.approx((2.6e6, 4.8e6, 7.2e6, 1.4e5))
 
 
-def test_default_fuel_load_fills_the_outer_then_the_inner_wing():
-    # 25 000 kg in reverse burn order: T3L+T3R full (2 x 4.2 m3 x 800 kg/m3 = 6720 kg),
-    # the remaining 18 280 kg shared equally by T2L and T2R
-    masses = fill_in_order(AIRCRAFT.tanks, 25000.0, 800.0, ["t3", "t2", "t1", "t4", "t5"])
-    assert masses["t3l"] == masses["t3r"] == pytest.approx(3360.0)
-    assert masses["t2l"] == masses["t2r"] == pytest.approx(9140.0)
-    assert masses["t1"] == masses["t4"] == masses["t5"] == 0.0
+def test_default_fuel_load_is_the_fuel_systems_state_in_the_wings():
+    # [fuel.default_state]: 25 000 kg against the burn order (tests/fuel checks it equals
+    # FuelSystem's output): T3L + T3R full (2 x 4.264 m3 x 804 kg/m3 = 6856 kg at
+    # |y| = 12.12 m), the remaining 18 144 kg in T2L and T2R (|y| about 5.2 m)
     fuel = AIRCRAFT.fuel_load()
     assert fuel.mass == pytest.approx(25000.0)
-    assert fuel.y == pytest.approx(0.0, abs=1e-12)          # symmetric load
-    # point-mass estimate of Ixx: 2 (9140 x 5.219^2 + 3360 x 12.157^2) = 1.49e6; the boxes'
-    # own spanwise extent adds about 8 percent
-    assert fuel.ixx == pytest.approx(1.49e6, rel=0.1)
+    assert fuel.y == pytest.approx(0.0, abs=1e-9)          # symmetric load
+    # point-mass estimate of Ixx: 2 (9072 x 5.2^2 + 3428 x 12.12^2) = 1.50e6; the tanks'
+    # own spanwise extent adds a few percent
+    assert fuel.ixx == pytest.approx(1.50e6, rel=0.1)
+    # between the inner and outer wing tanks' centroids (x = -0.98 and -3.97)
+    assert -3.97 < fuel.x < -0.98

@@ -1,0 +1,173 @@
+"""Burn sequence, engine feed, balance, mass conservation and density (independent
+values: hand sums, the specification ranges of the fuel grades)."""
+
+from __future__ import annotations
+
+import math
+
+import pytest
+
+from fmus.fuel import density
+from fmus.fuel.system import FuelSystem, fill_in_order, level_draw
+from fmus.fuel.tanks import load_fuel_data, load_tanks
+from fmus.fuel.polyhedron import TankGeometryError
+
+DATA = load_fuel_data()
+RHO = 804.0
+
+
+def test_level_draw_takes_the_fullest_first_down_to_a_common_level():
+    # 100, 60, 30 kg; 70 kg taken: 100 -> 45 would need 55 + 15 = 70 with 60 -> 45
+    assert level_draw([100.0, 60.0, 30.0], 70.0) == pytest.approx([55.0, 15.0, 0.0])
+    assert level_draw([10.0, 5.0], 100.0) == [10.0, 5.0]
+    assert sum(level_draw([3.3, 1.1, 7.7], 5.5)) == 5.5
+
+
+def test_default_load_fills_the_outer_then_the_inner_wing():
+    masses = fill_in_order(DATA.tanks, DATA.stages(), 25000.0, RHO)
+    outer = RHO * DATA.tanks["t3r"].capacity
+    # mirror tanks: capacities equal to rounding
+    assert masses["t3l"] == pytest.approx(outer, rel=1e-12)
+    assert masses["t3r"] == pytest.approx(outer, rel=1e-12)
+    assert masses["t2l"] == pytest.approx(0.5 * (25000.0 - 2 * outer), rel=1e-12)
+    assert masses["t2r"] == pytest.approx(0.5 * (25000.0 - 2 * outer), rel=1e-12)
+    assert masses["t1"] == masses["t4"] == masses["t5"] == 0.0
+
+
+def test_burn_order_is_t5_t4_t1_t2_t3():
+    system = FuelSystem(DATA)
+    system.fill(sum(RHO * t.capacity for t in DATA.tanks.values()), RHO)   # full
+    emptied = []
+    names = system.names
+    for _ in range(4000):
+        system.draw([5.0, 5.0])
+        for i, name in enumerate(names):
+            if system.usable(i) == 0.0 and name[:2] not in [e[:2] for e in emptied]:
+                emptied.append(name)
+        # a stage is drawn only when every earlier stage is empty of usable fuel
+        if system.total <= sum(system.unusable) + 1e-6:
+            break
+    assert [n[:2] for n in emptied] == ["t5", "t4", "t1", "t2", "t3"]
+
+
+def test_mass_is_conserved_exactly_and_supply_falls_below_one_when_dry():
+    system = FuelSystem(DATA)
+    system.fill(3000.0, RHO)              # all in T3L and T3R
+    start = system.total
+    delivered_total = 0.0
+    supplies = []
+    for _ in range(400):
+        requests = [10.0, 8.0]
+        delivered = system.draw(requests)
+        delivered_total += sum(delivered)
+        supplies.append(system.supply(requests, delivered))
+        assert all(m >= 0.0 for m in system.masses)
+    assert start - system.total == pytest.approx(delivered_total, rel=1e-12)
+    assert system.burnt == pytest.approx(delivered_total, rel=1e-12)
+    # the unusable fuel stays: 0.5 % of T3L and T3R at this density
+    trapped = 0.005 * RHO * (DATA.tanks["t3l"].capacity + DATA.tanks["t3r"].capacity)
+    assert system.total == pytest.approx(trapped, rel=1e-9)
+    assert supplies[0] == [1.0, 1.0]
+    assert any(0.0 < s < 1.0 for pair in supplies for s in pair)   # the last drops
+    assert supplies[-1] == [0.0, 0.0]
+
+
+def test_left_and_right_stay_balanced_and_crossfeed_balances_an_engine_out():
+    system = FuelSystem(DATA)
+    system.fill(20000.0, RHO)
+    left, right = system.names.index("t2l"), system.names.index("t2r")
+    for _ in range(100):
+        system.draw([2.0, 2.0])
+    assert system.masses[left] == pytest.approx(system.masses[right], rel=1e-12)
+    for _ in range(100):        # engine 2 out, no crossfeed: engine 1 empties the port side
+        system.draw([2.0, 0.0])
+    assert system.masses[right] - system.masses[left] == pytest.approx(200.0, rel=1e-9)
+    for _ in range(100):        # crossfeed: the starboard side is drawn down to the port level
+        system.draw([2.0, 0.0], crossfeed=True)
+    assert system.masses[right] == pytest.approx(system.masses[left], abs=1e-9)
+
+
+def test_negative_demand_is_an_error():
+    system = FuelSystem(DATA)
+    system.fill(1000.0, RHO)
+    with pytest.raises(ValueError, match="negative"):
+        system.draw([-1.0, 0.0])
+
+
+def test_overload_is_refused():
+    with pytest.raises(ValueError, match="exceed the tank capacity"):
+        fill_in_order(DATA.tanks, DATA.stages(), 1e6, RHO)
+
+
+# ------------------------------------------------------------------ density (Figure 6.11)
+@pytest.mark.parametrize("number, low, high", [
+    (1, 751.0, 802.0),   # JP-4, MIL-DTL-5624
+    (2, 788.0, 845.0),   # JP-5, MIL-DTL-5624
+    (3, 775.0, 840.0),   # JP-8, MIL-DTL-83133
+    (4, 775.0, 840.0),   # Jet A-1, ASTM D1655 / DEF STAN 91-091
+    (5, 751.0, 802.0),   # Jet B, ASTM D6615
+])
+def test_density_at_15c_lies_in_the_specification_range(number, low, high):
+    assert low <= density.density(number, 288.15) <= high
+
+
+def test_density_falls_with_temperature_at_the_kerosene_expansion_rate():
+    # volumetric expansion of kerosene about 0.00085-0.00100 per K near 15 degC
+    for number in density.GRADES:
+        rho = density.density(number, 288.15)
+        beta = -(density.density(number, 298.15) - rho) / (10.0 * rho)
+        assert 0.00085 <= beta <= 0.00105
+
+
+# ------------------------------------------------------------------ data checks
+def test_wing_box_planform_matches_the_airframe_wing(tmp_path):
+    import tomllib
+    from fmus.fuel.tanks import DATA_FILE
+    document = tomllib.loads(DATA_FILE.read_text())
+    box, wing = document["fuel"]["wing_box"], document["airframe"]["wing"]
+    cr, ct, s = box["root_chord"], box["tip_chord"], box["semi_span"]
+    assert 2 * s == pytest.approx(wing["wing_span"]["value"])
+    assert s * (cr + ct) == pytest.approx(wing["wing_area"]["value"], rel=1e-3)
+    taper = ct / cr
+    mac = 2 / 3 * cr * (1 + taper + taper ** 2) / (1 + taper)
+    y_mac = s / 3 * (1 + 2 * taper) / (1 + taper)
+    assert mac == pytest.approx(wing["wing_mac"]["value"], abs=0.01)
+    assert y_mac == pytest.approx(wing["wing_mac_y"]["value"], abs=0.01)
+    # MAC leading edge at x = 0, quarter-chord sweep 25 deg
+    assert box["root_leading_edge_x"] - math.tan(box["leading_edge_sweep"]) * y_mac == pytest.approx(0.0, abs=0.01)
+    quarter = math.atan(math.tan(box["leading_edge_sweep"]) - (cr - ct) / (4 * s))
+    assert quarter == pytest.approx(wing["wing_sweep"]["value"], abs=0.002)
+
+
+def _document_with(tanks_toml: str, path):
+    text = (f"[fuel]\nburn_sequence = ['a']\n{tanks_toml}")
+    path.write_text(text)
+    return path
+
+
+def test_overlapping_tanks_are_refused_naming_both(tmp_path):
+    path = _document_with("[[fuel.tanks]]\nname = 'a1'\nkind = 'box'\nsize = [2, 2, 1]\nfeeds = [1]\n"
+                          "[[fuel.tanks]]\nname = 'a2'\nkind = 'box'\nsize = [2, 2, 1]\n"
+                          "position = [1.0, 0.0, 0.0]\nfeeds = [2]\n", tmp_path / "d.toml")
+    with pytest.raises(TankGeometryError, match="tanks a1 and a2 overlap"):
+        load_tanks(path)
+
+
+def test_touching_tanks_pass_and_an_open_tank_is_refused_by_name(tmp_path):
+    path = _document_with("[[fuel.tanks]]\nname = 'a1'\nkind = 'box'\nsize = [2, 2, 1]\nfeeds = [1]\n"
+                          "[[fuel.tanks]]\nname = 'a2'\nkind = 'box'\nsize = [2, 2, 1]\n"
+                          "position = [2.0, 0.0, 0.0]\nfeeds = [2]\n", tmp_path / "d.toml")
+    assert set(load_tanks(path)) == {"a1", "a2"}
+    path = _document_with("[[fuel.tanks]]\nname = 'leaky'\nkind = 'planes'\nfeeds = [1]\nplanes = ["
+                          "[0,0,0,-1,0,0],[1,0,0,1,0,0],[0,0,0,0,-1,0],[0,1,0,0,1,0],[0,0,1,0,0,1]]\n",
+                          tmp_path / "e.toml")
+    with pytest.raises(TankGeometryError, match="tank leaky.*not closed"):
+        load_tanks(path)
+
+
+def test_the_default_tanks_touch_but_do_not_overlap():
+    tanks = load_tanks()
+    assert list(tanks) == ["t1", "t2l", "t2r", "t3l", "t3r", "t4", "t5"]
+    # T2 starts flush at the side-of-body rib of T1: they share the plane y = 2
+    assert tanks["t1"].shape.vertices[:, 1].max() == pytest.approx(2.0, abs=1e-12)
+    assert tanks["t2r"].shape.vertices[:, 1].min() == pytest.approx(2.0, abs=1e-12)
