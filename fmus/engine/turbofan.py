@@ -56,8 +56,9 @@ def parameter_problems(p: dict) -> list[str]:
                   "hp_shaft_inertia", "design_lp_shaft_speed", "design_hp_shaft_speed",
                   "fan_rate_factor", "intercompressor_volume", "bypass_duct_volume",
                   "combustor_volume", "interturbine_volume", "jetpipe_volume"))
-    if not p["bypass_ratio"] >= 0.0:
-        problems.append(f"bypass_ratio = {p['bypass_ratio']:.6g} must not be negative")
+    if not p["bypass_ratio"] > 0.0:
+        problems.append(f"bypass_ratio = {p['bypass_ratio']:.6g} must be positive (the turbofan "
+                        "needs a bypass stream; the Turbojet has none)")
     if not problems and not p["compressor_pressure_ratio"] > p["fan_core_pressure_ratio"]:
         problems.append("compressor_pressure_ratio (overall) must exceed fan_core_pressure_ratio")
     if not 0.0 <= p["design_mach"] < 2.0:
