@@ -14,7 +14,7 @@ from orchestrator.system import Component, Connection, System
 def engine_on_a_mount(built) -> System:
     """A turbojet pushing a damped mount (the Oscillator test unit) with its net thrust."""
     system = System("engine_on_a_mount")
-    system.components["engine"] = Component("engine", built("Turbojet"), parameters={"design_mass_flow": 140.0})
+    system.components["engine"] = Component("engine", built("Turbojet"), parameters={"fuel_heating_value": 43.0e6})
     system.components["mount"] = Component("mount", built("Oscillator"),
                                            parameters={"x0": 0.0, "mass": 1.0e4, "stiffness": 1.0e6,
                                                        "damping": 2.0e5})
