@@ -23,7 +23,7 @@ from ..toolkit import Input, Output, Parameter, PortTable, StepError, UnitSlave
 from .aircraft import DATA_FILE, load_aircraft, parameter_specs
 from .equations_of_motion import FlightModel, euler_from_quaternion, euler_from_wind
 from ..common.integration import rk4
-from .trim import TrimError, trim
+from .trim import TrimError, cl_max, control_limits, trim
 
 _SPECS = parameter_specs(DATA_FILE)
 _AIRCRAFT_PARAMETERS = tuple(spec.name for spec in _SPECS)
@@ -49,6 +49,9 @@ _parameters_of = attrgetter("equations_of_motion", *_AIRCRAFT_PARAMETERS)
 _FORCE_INPUTS = ("thrust_1", "thrust_2", "fuel_mass", "fuel_cg_x", "fuel_cg_y", "fuel_cg_z") + _CONTROLS
 _CONDITION_PARAMETERS = ("initial_altitude", "initial_airspeed")
 _SLOWEST_SOUND = isa.speed_of_sound(216.65)  #: the ISA's lowest speed of sound (11-20 km), m/s
+#: how far below sea level a step may end before it counts as ground impact: the rounding
+#: drift of a flight trimmed at 0 m is some 1e-9 m per step, a real impact metres
+_GROUND_TOLERANCE = 0.01
 
 
 def _with_fuel(zero_fuel: MassProperties, fuel_inputs) -> MassProperties:
@@ -165,7 +168,7 @@ class AirframeSlave(UnitSlave):
     #: the integrator state; the derivative at it and the inputs it was evaluated with
     #: (reused as the first RK4 stage of the next step while the inputs do not change)
     state_attributes = ("_state", "_alpha_warned", "_derivative_at_state", "_derivative_inputs",
-                        "_trim")
+                        "_trim", "_stall_warned", "_limits_warned")
     default_experiment_times = (0.0, 60.0, 0.02)
 
     # ------------------------------------------------------------------ checks
@@ -251,7 +254,8 @@ class AirframeSlave(UnitSlave):
         self.trim_elevator = solution.delta_t
         self.trim_aileron, self.trim_rudder = solution.aileron, solution.rudder
         self._state = list(solution.state)
-        self._alpha_warned = False
+        self._alpha_warned = self._stall_warned = False
+        self._limits_warned = ()
         self._apply_inputs(_inputs_of(self))
         self._publish()
 
@@ -267,8 +271,8 @@ class AirframeSlave(UnitSlave):
         except isa.AtmosphereRangeError as exc:
             raise StepError(str(exc)) from None
         altitude = state[-1]
-        if not altitude >= 0.0:  # also catches NaN
-            raise StepError(f"ground impact: altitude {altitude:.2f} m below sea level")
+        if not altitude >= -_GROUND_TOLERANCE:  # also catches NaN
+            raise StepError(f"ground impact: altitude {altitude:.3f} m below sea level")
         if altitude > isa.ALTITUDE_MAX:
             raise StepError(f"altitude {altitude:.0f} m above the ISA model's range "
                             f"({isa.ALTITUDE_MAX:.0f} m)")
@@ -311,9 +315,34 @@ class AirframeSlave(UnitSlave):
         delta_t, xi, zeta, flap = self._trim
         thrust_1, thrust_2 = inputs[:2]
         elevator, aileron, rudder, flap_increment, twist_stbd, twist_port = inputs[12:]
-        self._model.set_controls(thrust_1, thrust_2, delta_t + elevator, xi + aileron,
-                                 zeta + rudder, flap + flap_increment, twist_stbd, twist_port)
+        angles = self._within_travel({"elevator": delta_t + elevator, "aileron": xi + aileron,
+                                      "rudder": zeta + rudder, "flap": flap + flap_increment},
+                                     thrust_1, thrust_2)
+        self._model.set_controls(thrust_1, thrust_2, angles["elevator"], angles["aileron"],
+                                 angles["rudder"], angles["flap"], twist_stbd, twist_port)
         self._applied_inputs = inputs
+
+    def _within_travel(self, angles, thrust_1, thrust_2):
+        """Absolute control angles held at their travel, and a warning once per excursion
+        of each control (and of negative thrust, which is applied as given)."""
+        outside = set()
+        for name, (low, high) in control_limits(self._model.aero.data_values).items():
+            angle = angles[name]
+            if not low <= angle <= high:
+                outside.add(name)
+                angles[name] = min(high, max(low, angle))
+                if name not in self._limits_warned:
+                    self.warn(f"{name}: trim plus input is {math.degrees(angle):.2f} deg, beyond "
+                              f"the travel {math.degrees(low):.1f} .. {math.degrees(high):.1f} deg; "
+                              f"held at {math.degrees(angles[name]):.1f} deg")
+        for name, thrust in (("thrust_1", thrust_1), ("thrust_2", thrust_2)):
+            if thrust < 0.0:
+                outside.add(name)
+                if name not in self._limits_warned:
+                    self.warn(f"{name} = {thrust:.1f} N is negative (ram drag above the gross "
+                              "thrust); applied as given")
+        self._limits_warned = tuple(sorted(outside))   # a state attribute: plain data
+        return angles
 
     def _publish(self):
         s = self._state
@@ -354,6 +383,20 @@ class AirframeSlave(UnitSlave):
         self.load_fin_fy = side_fin
         self.load_wing_stbd_my, self.load_wing_port_my = moment_s, moment_p
         self._check_alpha(alpha)
+        self._check_stall(alpha, (lift_s + lift_p) / (self.dynamic_pressure * self._model.aero.s))
+
+    def _check_stall(self, alpha, cl_wb):
+        """Warn once per excursion beyond stall (C_Lmax at the flap setting, alpha_stall)."""
+        limit = cl_max(self._model.aero.data_values, self._model.flap)
+        if cl_wb <= limit and alpha <= self.alpha_stall:
+            self._stall_warned = False
+        elif not self._stall_warned:
+            self._stall_warned = True
+            self.warn(f"beyond stall: wing-body C_L {cl_wb:.3f} (C_Lmax {limit:.3f} at flap "
+                      f"{math.degrees(self._model.flap):.1f} deg), angle of attack "
+                      f"{math.degrees(alpha):.2f} deg (alpha_stall "
+                      f"{math.degrees(self.alpha_stall):.1f} deg); the linear model is "
+                      "extrapolated")
 
     def _check_alpha(self, alpha):
         inside = self.alpha_min <= alpha <= self.alpha_max

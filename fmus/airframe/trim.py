@@ -18,6 +18,11 @@ A trim beyond stall is refused (:class:`StallError`, naming the limit): a wing-b
 coefficient above C_Lmax = cl_max_clean + cl_max_flap * flap, or an angle of attack above
 alpha_stall (both in the data's ``[airframe.envelope]``). The analyses that sweep speeds
 trim with ``check_stall=False`` and flag such points instead (:func:`stall_problems`).
+A trim is also refused when it needs a control beyond its travel (:func:`control_limits`)
+or negative thrust (a descent steeper than the glide at that speed).
+
+Sign conventions: positive tail/elevator angle delta_T noses down (more tail lift),
+positive aileron xi rolls right, positive rudder zeta noses left, positive flap is down.
 """
 
 from __future__ import annotations
@@ -62,11 +67,32 @@ def stall_problems(model: FlightModel, alpha: float, speed: float, altitude: flo
     return problems
 
 
-def _refuse_stall(model, solution, speed, altitude):
+def control_limits(data_values) -> dict[str, tuple[float, float]]:
+    """Travel of each control, absolute angles (rad): name -> (lowest, highest)."""
+    v = data_values
+    return {"elevator": (v["tail_angle_min"], v["tail_angle_max"]),
+            "aileron": (-v["aileron_max"], v["aileron_max"]),
+            "rudder": (-v["rudder_max"], v["rudder_max"]),
+            "flap": (0.0, v["flap_max"])}
+
+
+def _refuse(model, solution, speed, altitude):
+    """Refuse a trim beyond stall, beyond a control's travel or with negative thrust."""
     problems = stall_problems(model, solution.alpha, speed, altitude)
     if problems:
         raise StallError(f"beyond stall at {speed:.1f} m/s, {altitude:.0f} m: "
                          + "; ".join(problems))
+    angles = {"elevator": solution.delta_t, "aileron": solution.aileron,
+              "rudder": solution.rudder, "flap": model.flap}
+    for name, (low, high) in control_limits(model.aero.data_values).items():
+        if not low <= angles[name] <= high:
+            problems.append(f"{name} {math.degrees(angles[name]):.2f} deg is beyond its travel "
+                            f"{math.degrees(low):.1f} .. {math.degrees(high):.1f} deg")
+    if solution.thrust < 0.0:
+        problems.append(f"thrust {solution.thrust / 1e3:.2f} kN is negative: the descent is "
+                        "steeper than the glide at this speed")
+    if problems:
+        raise TrimError(f"no trim at {speed:.1f} m/s, {altitude:.0f} m: " + "; ".join(problems))
 
 
 @dataclass(frozen=True)
@@ -132,7 +158,7 @@ def trim_4dof(model: FlightModel, altitude, speed, gamma=0.0, bank=0.0, heading=
                     float(np.max(np.abs(r))), iterations=iterations,
                     residuals=[float(v) for v in r])
     if check_stall:
-        _refuse_stall(model, solution, speed, altitude)
+        _refuse(model, solution, speed, altitude)
     return solution
 
 
@@ -181,7 +207,7 @@ def trim_6dof(model: FlightModel, altitude, speed, gamma=0.0, bank=0.0, heading=
                     float(np.max(np.abs(r))), beta, xi, zeta, turn_rate, iterations,
                     [float(v) for v in r])
     if check_stall:
-        _refuse_stall(model, solution, speed, altitude)
+        _refuse(model, solution, speed, altitude)
     return solution
 
 

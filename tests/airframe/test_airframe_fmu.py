@@ -199,19 +199,20 @@ def test_an_initial_altitude_above_the_atmosphere_is_refused(built):
 
 
 def test_flying_into_the_ground_stops_with_ground_impact(built):
+    # a 2.9 deg descent (a steeper one needs negative thrust at 120 m/s: refused at trim)
     instance = started(built, 6, initial_altitude=200.0, initial_airspeed=120.0,
-                       initial_flight_path_angle=-0.1)
+                       initial_flight_path_angle=-0.05)
     trim_thrust, = instance.get("trim_thrust")
     instance.set(thrust_1=0.5 * trim_thrust, thrust_2=0.5 * trim_thrust)
     t = 0.0
     with pytest.raises(FMICallException):
-        for _ in range(2000):           # 200 m at 12 m/s down: 17 s
+        for _ in range(4000):           # 200 m at 6.0 m/s down: 33.4 s
             instance.slave.doStep(t, H)
             t += H
     altitude, = instance.get("altitude")
     errors = _errors(instance)
     instance.free()
-    assert 15.0 < t < 18.0
+    assert 32.0 < t < 40.0     # the denser air below flattens the path a little
     assert 0.0 <= altitude < 1.0 and math.isfinite(altitude)
     assert any("ground impact" in e for e in errors), errors
 
@@ -227,14 +228,23 @@ def test_alpha_beyond_the_data_warns_once_per_excursion_and_stays_finite(built, 
         return up if (t < 1.5 or 8.0 <= t < 9.5) else {"elevator": 0.0}
 
     history = fly(instance, 14.0, ("alpha",), excursions)
-    warnings = [m.text for m in instance.messages if m.status == 1 and "angle of attack" in m.text]
+    warnings = [m.text for m in instance.messages if m.status == 1 and "validity" in m.text]
+    stall_warnings = [m.text for m in instance.messages if m.status == 1 and "beyond stall" in m.text]
     instance.free()
     alpha = history[:, 0]
-    beyond = alpha > 0.2094
-    entries = int(np.sum(beyond[1:] & ~beyond[:-1]) + beyond[0])
+
+    def entries_beyond(limit):
+        beyond = alpha > limit
+        return int(np.sum(beyond[1:] & ~beyond[:-1]) + beyond[0])
+
     assert np.all(np.isfinite(history))
-    assert entries >= 2
-    assert len(warnings) == entries
+    assert entries_beyond(0.2094) >= 2
+    assert len(warnings) == entries_beyond(0.2094)
+    # the pull-ups go past alpha_stall (15 deg) too: one stall warning per excursion,
+    # naming the limits
+    assert entries_beyond(0.2618) >= 1
+    assert len(stall_warnings) == entries_beyond(0.2618)
+    assert "alpha_stall 15.0 deg" in stall_warnings[0] and "C_Lmax 1.400" in stall_warnings[0]
 
 
 def test_a_different_aircraft_by_parameters_alone(built):
@@ -285,3 +295,48 @@ def test_a_state_restored_into_an_instance_with_other_parameters_continues_ident
     fly(default, 1.0, start=1.0)
     assert default.get(*outputs) == expected
     default.free()
+
+
+@DOF
+def test_a_flight_trimmed_at_sea_level_flies(built, dof):
+    """initial_altitude = 0 used to end in 'ground impact at -0.00 m' on the first step."""
+    instance = started(built, dof, initial_altitude=0.0, initial_airspeed=150.0)
+    trim_thrust, = instance.get("trim_thrust")
+    instance.set(thrust_1=0.5 * trim_thrust, thrust_2=0.5 * trim_thrust)
+    history = fly(instance, 60.0, ("altitude",))
+    instance.free()
+    # the trim holds (a consistency check): rounding drift only, far inside the 1 cm
+    # the ground check allows
+    assert np.max(np.abs(history[:, 0])) < 1e-4
+
+
+def test_a_condition_beyond_stall_is_refused_at_initialisation_naming_the_limit(built):
+    instance = started(built, 6, initial_altitude=11000.0, initial_airspeed=110.0)
+    errors = _first_step_refused(instance)
+    instance.free()
+    assert any("no trim at the initial condition" in e and "beyond stall" in e
+               and "C_Lmax" in e for e in errors), errors
+
+
+def test_controls_beyond_their_travel_are_held_there_with_one_warning(built):
+    instance = started(built, 6)
+    trim_thrust, trim_elevator = instance.get("trim_thrust", "trim_elevator")
+    instance.set(thrust_1=0.5 * trim_thrust, thrust_2=0.5 * trim_thrust)
+    instance.set(aileron=0.5)               # 28.6 deg > the 20 deg travel
+    fly(instance, 0.1)
+    held_roll_rate, = instance.get("p")
+    instance.set(aileron=0.3491)            # exactly the travel: the same rolling moment
+    other = started(built, 6)
+    other.set(thrust_1=0.5 * trim_thrust, thrust_2=0.5 * trim_thrust, aileron=0.3491)
+    fly(other, 0.1)
+    at_limit_roll_rate, = other.get("p")
+    other.free()
+    instance.set(thrust_1=-1000.0)
+    fly(instance, 0.04, start=0.1)
+    warnings = [m.text for m in instance.messages if m.status == 1]
+    instance.free()
+    assert held_roll_rate == pytest.approx(at_limit_roll_rate, rel=1e-12)
+    assert held_roll_rate > 0.0                    # positive aileron rolls right
+    travel = [w for w in warnings if w.startswith("airframe") and "aileron" in w]
+    assert len(travel) == 1 and "beyond the travel -20.0 .. 20.0 deg" in travel[0]
+    assert sum("thrust_1 = -1000.0 N is negative" in w for w in warnings) == 1
