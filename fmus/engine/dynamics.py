@@ -99,6 +99,7 @@ class EngineSystem:
         self.lit = True
         self.u = [a * i for a, i in zip(y + [wf], self._inv)]
         self._solver.reset()
+        self._jacobian_inputs = None
         self._f_u = None
 
     def _steady_for_fuel(self, fuel, y=None, wf=None):
@@ -124,7 +125,12 @@ class EngineSystem:
                                      self.inlet.temperature) if self.mode == 0 else available > 0.0
         f0 = self._f_u if (self._f_key == (self.inputs, self.lit) and lit == self.lit) else None
         self.lit = lit
-        u = self._solver.advance(self.u, h, [*self.inputs, lit], f0)
+        jacobian_inputs = self._jacobian_inputs
+        if jacobian_inputs is None or any(abs(a - b) > tol for a, b, tol in zip(
+                self.inputs, jacobian_inputs, self._input_tolerance)):
+            self._solver.invalidate()
+            self._jacobian_inputs = self.inputs
+        u = self._solver.advance(self.u, h, [lit], f0)
         if not all(map(math.isfinite, u)):
             raise FloatingPointError("the engine equations produced a non-finite state")
         self.u = u
@@ -140,6 +146,15 @@ class EngineSystem:
         self._f_key = (self.inputs, self.lit)
         ram = w1 * self.inlet.flight_speed
         return gross - ram, gross, ram, burnt, n_hp, n_lp, egt, w1
+
+    _jacobian_inputs = None
+
+    @property
+    def _input_tolerance(self):
+        """Input changes below which the kept Jacobian still serves (a W-method needs only
+        an approximate one): 1 percent of the ambient state, 0.01 in Mach and throttle."""
+        p, t = self.inlet.ambient_pressure, self.inlet.ambient_temperature
+        return (0.01 * p, 0.01 * t, 0.01, 0.01, 0.01, 0.01 * self.engine.design_fuel_flow)
 
     @property
     def state(self):

@@ -119,7 +119,7 @@ class _EngineSlave(UnitSlave):
     role = "Engine"
     bundle_data = ("data/turbojet.toml", "data/turbofan.toml", "data/engine_maps",
                    "data/gas_species.toml")
-    state_attributes = ("_u", "_lit", "_throttle_warned", "_solver_state")
+    state_attributes = ("_u", "_lit", "_throttle_warned", "_solver_state", "_jacobian_inputs")
     default_experiment_times = (0.0, 30.0, 0.02)
     engine_class = Turbojet
     spec_file = "turbojet.toml"
@@ -176,6 +176,18 @@ class _EngineSlave(UnitSlave):
         system.inputs = None
         system._f_u = None
         system._solver.set_state(self._restored_solver_state)
+        inputs = self._restored_jacobian_inputs
+        system._jacobian_inputs = None if inputs is None else tuple(inputs)
+
+    @property
+    def _jacobian_inputs(self):
+        """The inputs the kept Jacobian was formed with (part of the FMU state)."""
+        inputs = self._system._jacobian_inputs
+        return None if inputs is None else list(inputs)
+
+    @_jacobian_inputs.setter
+    def _jacobian_inputs(self, value):
+        self._restored_jacobian_inputs = value
 
     def _apply_inputs(self):
         throttle = self.throttle

@@ -91,9 +91,13 @@ class Ros2:
         self._u_j = None
         self._age = 0
 
+    def invalidate(self):
+        """Form a new Jacobian at the next step (the caller's inputs changed materially)."""
+        self._jac = None
+
     def get_state(self):
         """The kept iteration matrix and where it was formed (JSON-ready lists), or None."""
-        if self._lu is None:
+        if self._lu is None or self._jac is None:
             return None
         lu, piv = self._lu
         return [[list(row) for row in lu], list(piv), list(self._key), list(self._u_j), self._h,

@@ -1,0 +1,90 @@
+"""Benchmark (not a test): one 20 ms communication step of Turbojet.fmu and Turbofan.fmu
+through fmpy: set the inputs, doStep, get the outputs.
+
+Builds both FMUs, starts them in their default cruise steady state and times the three
+calls together per step, in three cases: inputs unchanged; the throttle moved slightly
+before every step (as an autothrottle does); every input moved slightly (as in a coupled
+aircraft). Prints the process CPU time per step (best and median of several repeats; the
+figure compared with the caps of issue 7: 100 us turbojet, 150 us turbofan) and the wall
+time.
+
+    python benchmarks/engine_step.py [--steps 3000] [--repeats 5]
+"""
+
+from __future__ import annotations
+
+import argparse
+import statistics
+import tempfile
+import time
+
+from fmus.toolkit.build import build_fmu
+from orchestrator.fmu import FmuInstance
+
+TARGETS_US = {"Turbojet": 100.0, "Turbofan": 150.0}
+STEP = 0.02
+INPUTS = ("ambient_pressure", "ambient_temperature", "mach", "throttle", "fuel_supply")
+OUTPUTS = ("net_thrust", "gross_thrust", "ram_drag", "fuel_flow", "shaft_speed", "shaft_speed_lp",
+           "exhaust_gas_temperature", "inlet_mass_flow", "tsfc")
+
+
+def time_steps(fmu, name, steps, repeats, varied):
+    instance = FmuInstance(fmu, f"bench_{name}")
+    instance.initialize()
+    set_real, get_real, do_step = instance.slave.setReal, instance.slave.getReal, instance.slave.doStep
+    in_refs, out_refs = instance.vr(*INPUTS), instance.vr(*OUTPUTS)
+    starts = instance.get(*INPUTS)
+    moved = [i for i, n in enumerate(INPUTS) if n in varied]
+    state = {"t": 0.0}
+
+    def loop():
+        t = state["t"]
+        values = list(starts)
+        for k in range(steps):
+            for i in moved:   # a small change, alternating, stays near the start
+                values[i] = starts[i] * (1.0 + 1e-4 * (k & 1))
+            set_real(in_refs, values)
+            do_step(t, STEP)
+            get_real(out_refs)
+            t += STEP
+        state["t"] = t
+
+    loop()   # warm up
+    cpu, wall = [], []
+    for _ in range(repeats):
+        c0, w0 = time.process_time(), time.perf_counter()
+        loop()
+        cpu.append((time.process_time() - c0) / steps * 1e6)
+        wall.append((time.perf_counter() - w0) / steps * 1e6)
+    instance.slave.terminate()
+    instance.free()
+    return cpu, wall
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--steps", type=int, default=3000)
+    parser.add_argument("--repeats", type=int, default=5)
+    args = parser.parse_args()
+    status = 0
+    with tempfile.TemporaryDirectory() as folder:
+        fmus = {name: build_fmu(f"fmus.engine.fmu:{name}Slave", folder) for name in TARGETS_US}
+        print(f"set inputs + doStep + get outputs at h = {STEP * 1000:.0f} ms, "
+              f"{args.steps} steps x {args.repeats} repeats (us per step)")
+        print(f"{'engine':<10}{'CPU best':>10}{'CPU median':>12}{'wall best':>11}{'target':>8}")
+        for varied, label in (((), "inputs unchanged"),
+                              (("throttle",), "throttle moved before every step"),
+                              (INPUTS[:4], "ambient, Mach and throttle moved before every step")):
+            print(label + ":")
+            for name, fmu in fmus.items():
+                cpu, wall = time_steps(fmu, name, args.steps, args.repeats, varied)
+                best = min(cpu)
+                verdict = "ok" if best <= TARGETS_US[name] else "SLOWER than target"
+                status |= best > TARGETS_US[name]
+                print(f"{name:<10}{best:>10.1f}{statistics.median(cpu):>12.1f}{min(wall):>11.1f}"
+                      f"{TARGETS_US[name]:>8.0f}  {verdict}")
+    return int(status)
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
