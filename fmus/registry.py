@@ -15,6 +15,7 @@ UNITS: dict[str, str] = {
 #: modules with a ``register(subparsers)`` adding a unit's ``aerofmu <unit> ...`` analyses
 ANALYSIS_COMMANDS: tuple[str, ...] = (
     "fmus.airframe.cli",
+    "fmus.engine.cli",
     "fmus.fuel.cli",
     "fmus.flight_control.cli",
     "fmus.structure.cli",

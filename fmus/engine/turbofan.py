@@ -86,6 +86,7 @@ class Turbofan:
     speed_index = 0               #: the governed spool (NL)
     hp_speed_index = 1
     delivery_pressure_index = 6   #: fuel ratio units Wf / P03
+    turbine_inlet_station = "4"
     time_scales = (1.0, 1.0) + (1e-3,) * 8
     lower_bounds = (0.01, 0.01, 1e-3, 1e-3, 0.02, 0.02, 0.02, 0.02, 0.02, 0.15)
 

@@ -71,6 +71,7 @@ class Turbojet:
     hp_speed_index = 0           #: the spool whose speed the fuel schedules follow
     delivery_pressure_index = 2   #: the pressure of the fuel ratio units Wf / P02
     #: rough time constants (s) normalising the rates in steady-state solves
+    turbine_inlet_station = "3"
     time_scales = (1.0, 1e-3, 1e-3, 1e-3, 1e-3)
     #: lowest scaled states the integrator evaluates (a starved engine running down)
     lower_bounds = (0.01, 1e-3, 0.02, 0.02, 0.15)
