@@ -86,8 +86,10 @@ def _read_map(path: Path) -> MapData:
             doc = tomllib.load(file)
     except (OSError, tomllib.TOMLDecodeError) as exc:
         raise MapError(f"map file {path}: {exc}") from None
+    kind = doc.get("kind")
+    if kind not in ("compressor", "turbine"):
+        raise MapError(f"map file {path}: kind must be 'compressor' or 'turbine', not {kind!r}")
     try:
-        kind = doc["kind"]
         key = "design_flow" if kind == "compressor" else "design_pressure_ratio"
         lines = tuple(SpeedLine(float(l["speed"]), tuple(map(float, l["flow"])),
                                 tuple(map(float, l["pressure_ratio"])),

@@ -1,0 +1,94 @@
+"""Maps: the file format, standard scaling to the design point, the modified compressor
+map (Figure 5.10) and its inverse, the turbine map."""
+
+from __future__ import annotations
+
+import math
+
+import pytest
+
+from fmus.engine import maps
+from fmus.engine.turbojet import Turbojet
+
+
+def test_shipped_maps_are_their_parametric_forms_written_out():
+    for filename, make in maps.GENERIC_MAPS.items():
+        shipped, generated = maps.load_map(filename), make()
+        assert [l.speed for l in shipped.lines] == [l.speed for l in generated.lines]
+        for a, b in zip(shipped.lines, generated.lines):
+            # written with 8 significant digits
+            assert a.pressure_ratio == pytest.approx(b.pressure_ratio, rel=1e-7)
+            assert a.flow == pytest.approx(b.flow, rel=1e-7, abs=1e-12)
+            assert a.efficiency == pytest.approx(b.efficiency, rel=1e-7)
+
+
+def test_scaling_puts_the_map_design_point_on_the_engines_exactly():
+    data = maps.load_map("compressor.toml")
+    cmap = maps.ModifiedCompressorMap(data, 0.025, 12.0, 0.9)
+    pr, eta = cmap.pressure_ratio(1.0, 0.025 / 12.0)
+    assert pr == pytest.approx(12.0, rel=1e-14) and eta == pytest.approx(0.9, rel=1e-14)
+    x, eta = cmap.flow(1.0, 12.0)
+    assert x == pytest.approx(0.025 / 12.0, rel=1e-12) and eta == pytest.approx(0.9, rel=1e-12)
+    # standard scaling: (PR - 1) scales by (12 - 1)/(PR_map,d - 1) at every point
+    line = data.lines[[l.speed for l in data.lines].index(0.8)]
+    design_line = data.lines[[l.speed for l in data.lines].index(1.0)]
+    pr_d = maps._interp(design_line.flow, design_line.pressure_ratio, 1.0)
+    k = 7
+    expected_pr = 1.0 + (line.pressure_ratio[k] - 1.0) * 11.0 / (pr_d - 1.0)
+    expected_x = line.flow[k] * 0.025 / 1.0 / expected_pr
+    assert cmap.pressure_ratio(0.8, expected_x)[0] == pytest.approx(expected_pr, rel=1e-12)
+    tmap = maps.ScaledTurbineMap(maps.load_map("turbine.toml"), 0.004, 3.2, 0.88)
+    q, eta = tmap.flow(1.0, 3.2)
+    assert q == pytest.approx(0.004, rel=1e-14) and eta == pytest.approx(0.88, rel=1e-14)
+    assert tmap.flow(1.0, 1.0)[0] == 0.0 and tmap.flow(1.0, 0.9)[0] == 0.0   # no pressure drop, no flow
+
+
+def test_the_modified_map_is_monotonic_where_speed_lines_are_vertical():
+    """Figure 5.10: along each line P02/P01 falls strictly as W1 sqrt(T01)/P02 rises, even
+    where the ordinary map's line is nearly vertical (choke), so P02' is single-valued."""
+    cmap = maps.ModifiedCompressorMap(maps.load_map("compressor.toml"), 0.025, 12.0, 0.9)
+    for x, pr, _ in cmap.lines:
+        assert all(b > a for a, b in zip(x, x[1:]))
+        assert all(b < a for a, b in zip(pr, pr[1:]))
+    # the inverse returns the flow of a pressure ratio on the same line
+    for n in (0.6, 0.85, 1.0, 1.1):
+        for target in (3.0, 6.0, 10.0):
+            x, _ = cmap.flow(n, target)
+            if x > 0:
+                assert cmap.pressure_ratio(n, x)[0] == pytest.approx(target, rel=2e-3)
+
+
+def test_below_the_lowest_line_the_fan_laws_extrapolate():
+    cmap = maps.ModifiedCompressorMap(maps.load_map("fan.toml"), 0.2, 1.6, 0.9)
+    low = cmap.speeds[0]
+    x = cmap.lines[0][0][5]
+    pr_low = cmap.pressure_ratio(low, x)[0]
+    assert cmap.pressure_ratio(0.5 * low, x)[0] == pytest.approx(1 + 0.25 * (pr_low - 1), rel=1e-12)
+
+
+def test_a_user_map_file_drops_in_by_parameter(tmp_path):
+    data = maps.generic_compressor_map("steeper compressor", m=12.0)
+    path = tmp_path / "steep.toml"
+    maps.write_map(path, data, "a user's map")
+    engine = Turbojet(compressor_map=str(path))
+    perf = engine.performance(engine.design_state, engine.design_inlet, engine.design_fuel_flow)
+    assert perf.max_relative_residual < 1e-9
+    assert engine.compressor_map.data.name == "steeper compressor"
+
+
+@pytest.mark.parametrize("text, words", [
+    ('kind = "fan"', "kind must be"),
+    ('kind = "compressor"\ndesign_speed = 1.0\ndesign_flow = 1.0\n[[lines]]\nspeed = 1.0\n'
+     'flow = [1, 2]\npressure_ratio = [2, 1]\nefficiency = [0.9, 0.9]\n', "at least two speed lines"),
+    ('kind = "turbine"\ndesign_speed = 0.5\ndesign_pressure_ratio = 2.0\n[[lines]]\nspeed = 1.0\n'
+     'flow = [0, 1]\npressure_ratio = [1, 3]\nefficiency = [0.9, 0.9]\n[[lines]]\nspeed = 1.1\n'
+     'flow = [0, 1]\npressure_ratio = [1, 3]\nefficiency = [0.9, 1.5]\n',
+     "design_speed 0.5 is not one of the speed lines"),
+    ("not toml [", "map file"),
+])
+def test_bad_map_files_are_refused_naming_the_file_and_problem(tmp_path, text, words):
+    path = tmp_path / "bad.toml"
+    path.write_text(text)
+    with pytest.raises(maps.MapError) as error:
+        maps.load_map(str(path))
+    assert str(path) in str(error.value) and words in str(error.value)
