@@ -67,10 +67,14 @@ class FmuInstance:
     """An instantiated co-simulation FMU with name-based access to its variables."""
 
     def __init__(self, fmu_path: str | Path, instance_name: str, *, unzip_dir: Path | None = None):
+        """``fmu_path``: an ``.fmu`` (extracted here, the folder removed by :meth:`free`) or
+        an unpacked FMU folder (used as it is, e.g. one of an ``ExtractionPool``)."""
         self.path = Path(fmu_path)
         self.instance_name = instance_name
+        if unzip_dir is None and self.path.is_dir():
+            unzip_dir = self.path
         self._owns_dir = unzip_dir is None
-        self.unzip_dir = extract(self.path) if unzip_dir is None else Path(unzip_dir)
+        self.unzip_dir = extract(self.path, label=self.path.name) if unzip_dir is None else Path(unzip_dir)
         try:  # refuse DTDs and entities before fmpy's own parser sees the file
             parse_file(self.unzip_dir / "modelDescription.xml", f"{self.path.name}/modelDescription.xml")
             self.model_description = read_model_description(str(self.unzip_dir))

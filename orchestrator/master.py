@@ -104,7 +104,7 @@ class Master:
         self._previous_error = 1.0
         self._time_compensation = 0.0
         self._plan_connections(overrides)
-        missing = [f"{c.name}: {c.source}" for c in system.components.values() if not Path(c.source).is_file()]
+        missing = [f"{c.name}: {c.source}" for c in system.components.values() if not Path(c.source).exists()]
         if missing:
             raise SystemDefinitionError("FMU file(s) not found: " + "; ".join(missing))
         try:

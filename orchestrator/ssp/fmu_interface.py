@@ -15,7 +15,7 @@ from pathlib import Path
 
 from fmus.toolkit.units import SIUnit
 
-from ..archive import ArchiveError, read_member
+from ..archive import ArchiveError, inspect, read_member
 from ..system import SystemDefinitionError
 from .safe_xml import parse_file, parse_xml
 
@@ -34,6 +34,8 @@ class FmuVariable:
     initial: str | None
     unit: str | None          # Real only; from the variable or its declaredType
     enumeration: dict[str, int] | None = None  # item name -> value, Enumeration only
+    min: float | None = None  # Real, Integer, Enumeration: from the variable or its declaredType
+    max: float | None = None
 
     @property
     def settable_before_initialization(self) -> bool:
@@ -50,12 +52,16 @@ class FmuInterface:
     variables: dict[str, FmuVariable]
     units: dict[str, SIUnit] = field(default_factory=dict)   # UnitDefinitions by name
     label: str = ""                                           # how messages name the description
+    guid: str = ""
 
 
 def read_fmu_interface(path: Path) -> FmuInterface:
     """The interface of the FMU at ``path`` (an ``.fmu`` file or an unpacked folder)."""
     path = Path(path).resolve()
-    stat = path.stat()
+    try:
+        stat = path.stat()
+    except OSError as exc:
+        raise SystemDefinitionError(f"{path}: cannot read the FMU ({exc.strerror})") from None
     return _read_cached(path, stat.st_mtime_ns, stat.st_size)
 
 
@@ -65,6 +71,10 @@ def _read_cached(path: Path, _mtime: int, _size: int) -> FmuInterface:
     if path.is_dir():
         root = parse_file(path / "modelDescription.xml", label)
     else:
+        try:  # every entry is checked before anything of the FMU is used
+            inspect(path, label=path.name)
+        except ArchiveError as exc:
+            raise SystemDefinitionError(f"not a safe FMU archive: {exc}") from None
         root = parse_xml(_read_member(path, "modelDescription.xml"), label)
     return _interface(root, path, label)
 
@@ -88,6 +98,12 @@ def unit_interface(source: str, fmu_path: Path) -> FmuInterface:
 def _interface(root, path: Path, label: str) -> FmuInterface:
     if root.tag != "fmiModelDescription" or root.get("fmiVersion") != "2.0":
         raise SystemDefinitionError(f"{label}: not an FMI 2.0 model description")
+    if not root.get("guid"):
+        raise SystemDefinitionError(f"{label}:{root.sourceline}: <fmiModelDescription> has no guid")
+    co_simulation = root.find("CoSimulation")
+    if co_simulation is None or not co_simulation.get("modelIdentifier"):
+        raise SystemDefinitionError(f"{label}: no <CoSimulation modelIdentifier=...>: "
+                                    "not a co-simulation FMU")
     units = {}
     for unit in root.iterfind("UnitDefinitions/Unit"):
         base = unit.find("BaseUnit")
@@ -98,12 +114,12 @@ def _interface(root, path: Path, label: str) -> FmuInterface:
     for node in root.iterfind("ModelVariables/ScalarVariable"):
         variable = _variable(node, declared)
         variables[variable.name] = variable
-    return FmuInterface(path, root.get("modelName", path.stem), variables, units, label)
+    return FmuInterface(path, root.get("modelName", path.stem), variables, units, label, root.get("guid"))
 
 
 def _read_member(archive: Path, member: str) -> bytes:
     try:
-        return read_member(archive, member, _MAX_DESCRIPTION_BYTES)
+        return read_member(archive, member, _MAX_DESCRIPTION_BYTES, label=archive.name)
     except ArchiveError as exc:
         raise SystemDefinitionError(f"not a readable FMU: {exc}") from None
 
@@ -115,10 +131,22 @@ def _type_definitions(root) -> dict[str, tuple[str, str | None, dict[str, int] |
         for kind in _TYPES:
             node = simple.find(kind)
             if node is not None:
-                items = ({item.get("name"): int(item.get("value")) for item in node.iterfind("Item")}
+                items = ({item.get("name"): int(_number(item, "value")) for item in node.iterfind("Item")}
                          if kind == "Enumeration" else None)
-                declared[simple.get("name")] = (kind, node.get("unit"), items)
+                declared[simple.get("name")] = (kind, node.get("unit"), items,
+                                                _number(node, "min"), _number(node, "max"))
     return declared
+
+
+def _number(node, attribute: str) -> float | None:
+    text = node.get(attribute)
+    if text is None:
+        return None
+    try:
+        return float(text)
+    except ValueError:
+        raise SystemDefinitionError(f"{node.getroottree().docinfo.URL}:{node.sourceline}: "
+                                    f"{attribute}={text!r} is not a number") from None
 
 
 def _variable(node, declared) -> FmuVariable:
@@ -129,9 +157,11 @@ def _variable(node, declared) -> FmuVariable:
     else:
         raise SystemDefinitionError(f"{node.getroottree().docinfo.URL}:{node.sourceline}: "
                                     f"variable {node.get('name')!r} has no type element")
-    base = declared.get(type_node.get("declaredType"), (kind, None, None))
+    base = declared.get(type_node.get("declaredType"), (kind, None, None, None, None))
+    low, high = _number(type_node, "min"), _number(type_node, "max")
     return FmuVariable(
         name=node.get("name"), type=kind, causality=node.get("causality", "local"),
         variability=node.get("variability", "continuous" if kind == "Real" else "discrete"),
         initial=node.get("initial"), unit=type_node.get("unit") or base[1] or None,
-        enumeration=base[2] if kind == "Enumeration" else None)
+        enumeration=base[2] if kind == "Enumeration" else None,
+        min=low if low is not None else base[3], max=high if high is not None else base[4])

@@ -41,7 +41,7 @@ def load_system(path: str | Path, *, ignore_unknown_parameters: bool = False) ->
         try:
             extracted = extract(path)
         except ArchiveError as exc:
-            raise SystemDefinitionError(f"{path}: unsafe or unreadable archive: {exc}") from exc
+            raise SystemDefinitionError(f"{path}: unsafe or unreadable archive: {exc.detail}") from None
         ssd = extracted / DEFAULT_SSD
         resolver = SourceResolver(ssd, extracted, path.resolve().parent, f"{path.name}!/")
         label = f"{path.name}!/{DEFAULT_SSD}"
@@ -67,7 +67,7 @@ def _load(document: SsdDocument, ignore_unknown_parameters: bool) -> System:
     systems = list(_walk(document.system, ""))
     components = {join(path, name): component for path, system in systems
                   for name, component in system.components.items()}
-    interfaces = {name: read_fmu_interface(component.source) for name, component in components.items()}
+    interfaces = {name: _interface(name, component) for name, component in components.items()}
     declared = dict(document.units)
     for _, system in systems:
         for dictionary in system.dictionaries.values():
@@ -84,6 +84,14 @@ def _load(document: SsdDocument, ignore_unknown_parameters: bool) -> System:
                   start_time=document.start_time if document.start_time is not None else 0.0,
                   stop_time=document.stop_time, step_size=step_size,
                   description=document.description)
+
+
+def _interface(name: str, component):
+    """The component's FMU interface, read (and its archive inspected) before anything runs."""
+    try:
+        return read_fmu_interface(component.source)
+    except SystemDefinitionError as exc:
+        raise SystemDefinitionError(f"{component.where} {name!r}: {exc}") from None
 
 
 def _walk(system: SsdSystem, path: str):
