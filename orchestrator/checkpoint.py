@@ -3,14 +3,21 @@
 ``checkpoint.json`` holds the master's state (time, step size, the output/input vectors
 and their history used for extrapolation, controller and error statistics, the scenario's
 trigger state) encoded with the toolkit's exact state codec, plus the identity of each
-component (name and FMU guid) so a checkpoint is only restored into the system it came
-from. ``states/<component>.bin`` holds each FMU's fmi2SerializeFMUstate bytes.
-Restoring sets all of it back, so a resumed run continues bit-identically.
+component (name and FMU guid), the parameter values and the coupling options, so a
+checkpoint is only restored into the system it came from (:meth:`Checkpoint.check_fits`
+lists every difference, before any FMU is instantiated). ``states/<component>.bin``
+holds each FMU's fmi2SerializeFMUstate bytes. Restoring sets all of it back, so a
+resumed run continues bit-identically. A checkpoint is written to a partial file of a
+name no other run uses, then renamed.
 """
 
 from __future__ import annotations
 
+import math
+import os
+import tempfile
 import zipfile
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -25,8 +32,22 @@ FORMAT_GUID = "aerofmu-checkpoint-1"
 MAX_STATE_BYTES = 1 << 30
 
 
+#: the options a resumed run must share with the run that wrote the checkpoint
+MATCHING_OPTIONS = ("algorithm", "adaptive", "extrapolation", "newton")
+_MASTER_KEYS = ("time", "step_size", "Y", "U", "Y_start", "Y_previous", "previous_step",
+                "previous_error", "time_compensation", "statistics", "error")
+
+
 class CheckpointError(Exception):
     """A checkpoint that cannot be written or does not fit the running system."""
+
+
+def parameter_values(system, given: dict) -> dict:
+    """Every parameter value the run sets, ``"component.variable" -> value``."""
+    values = {f"{spec.name}.{name}": value for spec in system.components.values()
+              for name, value in spec.parameters.items()}
+    values.update(given)
+    return values
 
 
 def _master_state(master: Master) -> dict:
@@ -60,47 +81,127 @@ def save(master: Master, path: str | Path, extra: dict | None = None) -> Path:
             c.call("freeFMUstate", master.time, handle)
     document = {"master": _master_state(master), "extra": extra or {},
                 "components": {name: c.instance.model_description.guid
-                               for name, c in master.components.items()}}
-    partial = path.with_name(path.name + ".partial")
-    with zipfile.ZipFile(partial, "w", zipfile.ZIP_DEFLATED) as archive:
-        archive.writestr("checkpoint.json", codec.dumps(document, FORMAT_GUID))
-        for name, data in states.items():
-            archive.writestr(f"states/{name}.bin", data)
-    partial.replace(path)
+                               for name, c in master.components.items()},
+                "parameters": parameter_values(master.system, master.parameters),
+                "options": {key: getattr(master.options, key) for key in MATCHING_OPTIONS}}
+    handle, partial = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".partial", dir=path.parent)
+    try:
+        with os.fdopen(handle, "wb") as file, zipfile.ZipFile(file, "w", zipfile.ZIP_DEFLATED) as archive:
+            archive.writestr("checkpoint.json", codec.dumps(document, FORMAT_GUID))
+            for name, data in states.items():
+                archive.writestr(f"states/{name}.bin", data)
+        os.replace(partial, path)
+    except BaseException:
+        Path(partial).unlink(missing_ok=True)
+        raise
     return path
 
 
-def load(path: str | Path) -> tuple[dict, dict[str, bytes]]:
-    """The checkpoint document and the FMU state bytes by component."""
+@dataclass
+class Checkpoint:
+    path: Path
+    document: dict
+    states: dict[str, bytes]
+
+    @property
+    def time(self) -> float:
+        return self.document["master"]["time"]
+
+    def check_fits(self, system, interfaces: dict, parameters: dict, options, stop_time: float) -> None:
+        """CheckpointError listing how the checkpoint differs from the run about to start:
+        component names, FMU guids, parameter values, coupling options, a missing state."""
+        saved = self.document["components"]
+        differences = []
+        missing, extra = sorted(set(system.components) - set(saved)), sorted(set(saved) - set(system.components))
+        if missing:
+            differences.append(f"components not in the checkpoint: {', '.join(missing)}")
+        if extra:
+            differences.append(f"components only in the checkpoint: {', '.join(extra)}")
+        for name in sorted(set(saved) & set(system.components)):
+            if saved[name] != interfaces[name].guid:
+                differences.append(f"component {name!r} runs an FMU of guid {interfaces[name].guid}, "
+                                   f"the checkpoint's has guid {saved[name]}")
+            elif name not in self.states:
+                differences.append(f"no state for component {name!r} (states/{name}.bin is missing)")
+        if "parameters" in self.document:
+            before = self.document["parameters"]
+            for key in sorted(set(before) | set(parameters)):
+                if key not in parameters:
+                    differences.append(f"parameter {key} = {before[key]!r} in the checkpoint is not set now")
+                elif key not in before:
+                    differences.append(f"parameter {key} = {parameters[key]!r} is not set in the checkpoint")
+                elif not _same(before[key], parameters[key]):
+                    differences.append(f"parameter {key} = {parameters[key]!r}, "
+                                       f"{before[key]!r} in the checkpoint")
+        for key, value in self.document.get("options", {}).items():
+            if getattr(options, key, value) != value:
+                differences.append(f"option {key} = {getattr(options, key)!r}, {value!r} in the checkpoint")
+        if differences:
+            raise CheckpointError(f"{self.path}: the checkpoint does not belong to this run: "
+                                  + "; ".join(differences))
+        if not self.time < stop_time:
+            raise CheckpointError(f"{self.path}: the checkpoint is at t = {self.time:g} s, "
+                                  f"not before the stop time {stop_time:g} s")
+
+
+def _same(a, b) -> bool:
+    """Equal parameter values (1 and 1.0 alike, booleans only to booleans, NaN to NaN)."""
+    if isinstance(a, bool) or isinstance(b, bool):
+        return a is b
+    if isinstance(a, (int, float)) and isinstance(b, (int, float)):
+        return a == b or (a != a and b != b)
+    return a == b
+
+
+def load(path: str | Path) -> Checkpoint:
+    """The checkpoint at ``path``, its document checked for every entry a restore reads."""
     path = Path(path)
+    if not path.is_file():
+        raise CheckpointError(f"{path}: no such checkpoint file")
     try:
         with zipfile.ZipFile(path) as archive:
             entries = {}
             for info in archive.infolist():
-                safe_member_path(info.filename)
+                safe_member_path(info.filename, path)
                 if info.file_size > MAX_STATE_BYTES:
                     raise CheckpointError(f"{path}: entry {info.filename} is too large")
                 entries[info.filename] = archive.read(info)
-    except (OSError, zipfile.BadZipFile) as exc:
+    except CheckpointError:
+        raise
+    except Exception as exc:   # zipfile's many ways of saying "damaged" (BadZipFile, zlib.error, ...)
         raise CheckpointError(f"{path}: not a readable checkpoint ({exc})") from None
     if "checkpoint.json" not in entries:
-        raise CheckpointError(f"{path}: no checkpoint.json")
+        raise CheckpointError(f"{path}: not a checkpoint (no checkpoint.json)")
     try:
         document = codec.loads(entries["checkpoint.json"], FORMAT_GUID)
-    except codec.StateError as exc:
-        raise CheckpointError(f"{path}: {exc}") from None
+    except (codec.StateError, ValueError, KeyError, TypeError) as exc:
+        raise CheckpointError(f"{path}: checkpoint.json is damaged ({exc})") from None
+    if not isinstance(document, dict) or not isinstance(document.get("master"), dict) \
+            or not isinstance(document.get("components"), dict):
+        raise CheckpointError(f"{path}: checkpoint.json has no 'master' or 'components' entry")
+    missing = [key for key in _MASTER_KEYS if key not in document["master"]]
+    if missing:
+        raise CheckpointError(f"{path}: checkpoint.json has no master entry {', '.join(missing)}")
+    if not isinstance(document["master"]["time"], float) or not math.isfinite(document["master"]["time"]):
+        raise CheckpointError(f"{path}: checkpoint.json: the time is not a finite number")
     states = {name[len("states/"):-len(".bin")]: data for name, data in entries.items()
               if name.startswith("states/") and name.endswith(".bin")}
-    return document, states
+    return Checkpoint(path, document, states)
 
 
-def restore(master: Master, path: str | Path) -> dict:
+def restore(master: Master, checkpoint: Checkpoint | str | Path) -> dict:
     """Put an initialised ``master`` into the checkpoint's state; returns its ``extra``."""
-    document, states = load(path)
+    if not isinstance(checkpoint, Checkpoint):
+        checkpoint = load(checkpoint)
+    path, document, states = checkpoint.path, checkpoint.document, checkpoint.states
     expected = {name: c.instance.model_description.guid for name, c in master.components.items()}
     if document["components"] != expected:
         raise CheckpointError(f"{path}: it belongs to another system or other FMUs "
                               f"({sorted(document['components'])} vs {sorted(expected)})")
+    missing = [name for name in master.components if name not in states]
+    if missing:
+        raise CheckpointError(f"{path}: no state for component(s) {', '.join(missing)} "
+                              f"(states/{missing[0]}.bin)")
     state = document["master"]
     if len(state["Y"]) != len(master.Y) or len(state["U"]) != len(master.U):
         raise CheckpointError(f"{path}: the system's connections differ from the checkpoint's")

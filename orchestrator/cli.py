@@ -1,13 +1,70 @@
-"""The ``aerofmu`` command line."""
+"""The ``aerofmu`` command line.
+
+Every failure reaches the user as one line on stderr, ``aerofmu COMMAND: message``,
+naming the file, element, argument or component; a traceback only with ``--debug``.
+Exit status: 0 done (a run completed or was stopped by its scenario), 1 a failed run (or
+an internal error), 2 bad input (arguments, files, systems, FMUs, checkpoints), 128 + the
+signal number when SIGINT (130) or SIGTERM (143) ended it.
+"""
 
 from __future__ import annotations
 
 import argparse
 import importlib
+import logging
+import math
+import signal
 import sys
+import traceback
 from pathlib import Path
 
 REPO_SSP = Path(__file__).resolve().parent.parent / "ssp"
+BAD_INPUT, FAILED = 2, 1
+
+
+class UsageError(Exception):
+    """A command-line argument that cannot be used; the message names it."""
+
+
+def _bad_input_errors() -> tuple[type[BaseException], ...]:
+    """The project's error types that mean "the input is wrong" (exit status 2)."""
+    from .archive import ArchiveError
+    from .checkpoint import CheckpointError
+    from .plot import PlotError
+    from .results import ResultsError
+    from .scenario import ScenarioError
+    from .system import SystemDefinitionError
+    return (UsageError, SystemDefinitionError, ArchiveError, CheckpointError, ScenarioError,
+            ResultsError, PlotError)
+
+
+# ---------------------------------------------------------------------- argument types
+def _whole(minimum: int):
+    def whole(text: str) -> int:
+        try:
+            value = int(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{text!r} is not a whole number") from None
+        if value < minimum:
+            raise argparse.ArgumentTypeError(f"{text!r} must be >= {minimum}")
+        return value
+    return whole
+
+
+def _real(positive: bool = False, upper: float | None = None):
+    def real(text: str) -> float:
+        try:
+            value = float(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
+        if not math.isfinite(value):
+            raise argparse.ArgumentTypeError(f"{text!r} is not a finite number")
+        if positive and not value > 0:
+            raise argparse.ArgumentTypeError(f"{text!r} must be positive")
+        if upper is not None and value > upper:
+            raise argparse.ArgumentTypeError(f"{text!r} must be <= {upper:g}")
+        return value
+    return real
 
 
 def _build(args) -> int:
@@ -49,70 +106,70 @@ def _key_values(items: list[str], what: str) -> dict[str, str]:
     pairs = {}
     for item in items or []:
         key, sep, value = item.partition("=")
-        if not sep or not key:
-            raise SystemExit(f"aerofmu: {what} {item!r} must be NAME=VALUE")
+        if not sep or not key.strip():
+            raise UsageError(f"{what} {item!r} must be NAME=VALUE")
+        if key in pairs:
+            raise UsageError(f"{what} {key!r} is given twice")
         pairs[key] = value
     return pairs
 
 
-def _number(text: str) -> float | int | bool | str:
-    for kind in (int, float):
-        try:
-            return kind(text)
-        except ValueError:
-            pass
-    return {"true": True, "false": False}.get(text.lower(), text)
-
-
 def _run(args) -> int:
     import json
-    import logging
 
     from .master import MasterOptions
     from .run import load, simulate
-    from .system import SystemDefinitionError
 
-    logging.basicConfig(level=logging.WARNING, format="%(levelname)s %(name)s: %(message)s")
+    # the strings of --param are typed by the FMU variable they set (orchestrator.preflight)
+    parameters = _key_values(args.param, "--param")
+    replace = _key_values(args.replace, "--replace")
+    if args.newton and args.algorithm != "iterative":
+        raise UsageError("--newton needs --algorithm iterative")
+    system = load(args.system)
     try:
-        system = load(args.system)
         options = MasterOptions(
             algorithm=args.algorithm, step_size=args.step,
             adaptive=args.adaptive, rtol=args.rtol, atol=args.atol,
             extrapolation=args.extrapolation, newton=args.newton, relaxation=args.relaxation,
             max_iterations=args.max_iterations)
         result = simulate(
-            system, stop_time=args.stop_time, options=options,
-            parameters={k: _number(v) for k, v in _key_values(args.param, "--param").items()},
-            scenario=args.scenario, replace=_key_values(args.replace, "--replace"),
+            system, stop_time=args.stop_time, options=options, parameters=parameters,
+            scenario=args.scenario, replace=replace,
             output=args.output, record=args.record, decimation=args.decimation,
             checkpoint_at=args.checkpoint_at or [], checkpoint_dir=args.checkpoint_dir,
-            resume=args.resume, progress=None if args.progress else False)
-    except SystemDefinitionError as exc:
-        print(f"aerofmu run: {exc}", file=sys.stderr)
-        return 2
+            resume=args.resume, progress=None if args.progress else False, report=args.report)
+    finally:
+        if system.resources is not None:    # the unpacked .ssp, at once (not at exit)
+            system.resources.cleanup()
     print(result.summary())
     if args.report:
-        Path(args.report).write_text(json.dumps(
-            {"status": result.status, "time": result.time, "reason": result.reason,
-             "wall_time": result.wall_time, **result.report}, indent=2, default=str))
-    return 0 if result.ok else 1
+        try:
+            Path(args.report).write_text(json.dumps(
+                {"status": result.status, "time": result.time, "reason": result.reason,
+                 "wall_time": result.wall_time, **result.report}, indent=2, default=str))
+        except OSError as exc:
+            print(f"aerofmu run: --report {args.report}: cannot write it ({exc.strerror})", file=sys.stderr)
+            return FAILED
+    if result.status == "interrupted":
+        return 128 + (result.signal or signal.SIGINT)
+    return 0 if result.ok else FAILED
 
 
 def _check_swap(args) -> int:
     from .run import load
     from .swap import check_swap
-    from .system import SystemDefinitionError
 
+    swaps = _key_values(args.swaps, "swap")
+    system = load(args.system)
     status = 0
     try:
-        system = load(args.system)
-        for component, fmu in _key_values(args.swaps, "swap").items():
+        for component, fmu in swaps.items():
             report = check_swap(system, component, fmu)
             print(report.text())
-            status = status or (0 if report.compatible else 1)
-    except SystemDefinitionError as exc:
-        print(f"aerofmu check-swap: {exc}", file=sys.stderr)
-        return 2
+            status = status or (0 if report.compatible else FAILED)
+    finally:
+        if system.resources is not None:
+            system.resources.cleanup()
     return status
 
 
@@ -121,17 +178,22 @@ def _add_run(commands) -> None:
 
     run = commands.add_parser("run", help="run a system (an .ssp archive or an SSP folder)")
     run.add_argument("system", help="the .ssp archive, SSP folder or .ssd file")
-    run.add_argument("--stop-time", type=float, help="end of the run in s (default: the system's)")
-    run.add_argument("--step", type=float, help="macro step in s (default: the system's, else 0.01)")
+    run.add_argument("--stop-time", type=_real(), help="end of the run in s (default: the system's)")
+    run.add_argument("--step", type=_real(positive=True),
+                     help="macro step in s (default: the system's, else 0.01)")
     run.add_argument("--algorithm", choices=ALGORITHMS, default="gauss-seidel")
     run.add_argument("--adaptive", action="store_true", help="adaptive macro step (needs FMU states)")
-    run.add_argument("--rtol", type=float, default=1e-3, help="relative coupling-error tolerance")
-    run.add_argument("--atol", type=float, default=1e-6, help="absolute coupling-error tolerance")
+    run.add_argument("--rtol", type=_real(positive=True), default=1e-3,
+                     help="relative coupling-error tolerance")
+    run.add_argument("--atol", type=_real(positive=True), default=1e-6,
+                     help="absolute coupling-error tolerance")
     run.add_argument("--extrapolation", type=int, choices=(0, 1), default=0,
                      help="input extrapolation order (0 hold, 1 linear)")
     run.add_argument("--newton", action="store_true", help="iterative coupling by Newton's method")
-    run.add_argument("--relaxation", type=float, default=1.0, help="fixed-point relaxation factor")
-    run.add_argument("--max-iterations", type=int, default=20)
+    run.add_argument("--relaxation", type=_real(positive=True, upper=2.0), default=1.0,
+                     help="fixed-point relaxation factor, in (0, 2]")
+    run.add_argument("--max-iterations", type=_whole(1), default=20,
+                     help="iterations per step (iterative scheme) and for algebraic loops")
     run.add_argument("--param", action="append", metavar="COMPONENT.NAME=VALUE",
                      help="set a parameter or start value (repeatable)")
     run.add_argument("--scenario", help="scenario file (orchestrator/README_runs.md)")
@@ -140,21 +202,29 @@ def _add_run(commands) -> None:
     run.add_argument("--output", help="results file (.csv, .h5)")
     run.add_argument("--record", action="append", metavar="PATTERN",
                      help="variables to record, glob patterns like 'airframe.*' (default: all outputs)")
-    run.add_argument("--decimation", type=int, default=1, help="record every N-th step")
-    run.add_argument("--checkpoint-at", type=float, nargs="+", metavar="T",
+    run.add_argument("--decimation", type=_whole(1), default=1, help="record every N-th step")
+    run.add_argument("--checkpoint-at", type=_real(), nargs="+", metavar="T",
                      help="save checkpoints at these times")
     run.add_argument("--checkpoint-dir", default="checkpoints", help="folder for checkpoints")
     run.add_argument("--resume", help="continue from a checkpoint file")
     run.add_argument("--report", help="write the run report as JSON")
     run.add_argument("--no-progress", dest="progress", action="store_false", help="no progress bar")
+    _debug_flag(run)
     run.set_defaults(run=_run)
+
+
+def _debug_flag(parser) -> None:
+    parser.add_argument("--debug", action="store_true", default=argparse.SUPPRESS,
+                        help="show the traceback of a failure")
 
 
 def main(argv: list[str] | None = None) -> int:
     from fmus import __version__
 
-    parser = argparse.ArgumentParser(prog="aerofmu", description=__doc__)
+    parser = argparse.ArgumentParser(prog="aerofmu", description=__doc__,
+                                     formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--version", action="version", version=f"aerofmu {__version__}")
+    parser.add_argument("--debug", action="store_true", help="show the traceback of a failure")
     commands = parser.add_subparsers(dest="command", required=True)
 
     build = commands.add_parser("build", help="build the units' FMUs")
@@ -175,10 +245,46 @@ def main(argv: list[str] | None = None) -> int:
     swap = commands.add_parser("check-swap", help="check that FMUs can replace components of a system")
     swap.add_argument("system", help="the .ssp archive, SSP folder or .ssd file")
     swap.add_argument("swaps", nargs="+", metavar="COMPONENT=FMU")
+    _debug_flag(swap)
     swap.set_defaults(run=_check_swap)
 
     args = parser.parse_args(argv)
-    return args.run(args)
+    return _dispatch(args)
+
+
+def _dispatch(args) -> int:
+    """Run the command; map every failure to one message and an exit status."""
+    from .component import ComponentFailure
+    from .run import Interrupted, interruptible
+
+    debug = getattr(args, "debug", False)
+    logging.basicConfig(level=logging.DEBUG if debug else logging.WARNING,
+                        format="%(levelname)s %(name)s: %(message)s")
+    command = f"aerofmu {args.command}"
+
+    def fail(status: int, message: str) -> int:
+        if debug:
+            traceback.print_exc()
+        print(f"{command}: {message}", file=sys.stderr)
+        return status
+
+    try:
+        with interruptible():
+            return args.run(args)
+    except _bad_input_errors() as exc:
+        return fail(BAD_INPUT, str(exc))
+    except ComponentFailure as exc:
+        return fail(FAILED, str(exc))
+    except Interrupted as exc:
+        return fail(128 + exc.signum, f"interrupted by {signal.Signals(exc.signum).name}")
+    except KeyboardInterrupt:
+        return fail(128 + signal.SIGINT, "interrupted")
+    except OSError as exc:
+        where = f"{exc.filename}: " if exc.filename else ""
+        return fail(FAILED, f"{where}{exc.strerror or exc}")
+    except Exception as exc:   # a bug: say so, in one line
+        return fail(FAILED, f"internal error, {type(exc).__name__}: {exc}"
+                            f"{'' if debug else ' (run again with --debug for the traceback)'}")
 
 
 if __name__ == "__main__":

@@ -71,6 +71,14 @@ class MasterOptions:
             problems.append("extrapolation order must be 0 or 1")
         if not 0 < self.relaxation <= 2:
             problems.append("relaxation must lie in (0, 2]")
+        for name in ("rtol", "atol", "iteration_tolerance", "min_step", "max_step"):
+            value = getattr(self, name)
+            if (value is not None or name in ("rtol", "atol", "iteration_tolerance")) and not (
+                    isinstance(value, (int, float)) and 0 < value < math.inf):
+                problems.append(f"{name} {value!r} must be a positive finite number")
+        if isinstance(self.max_iterations, bool) or not isinstance(self.max_iterations, int) \
+                or self.max_iterations < 1:
+            problems.append(f"max_iterations {self.max_iterations!r} must be a whole number >= 1")
         if problems:
             raise SystemDefinitionError("; ".join(problems))
 

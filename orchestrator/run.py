@@ -1,16 +1,23 @@
 """High-level layer: run a system from start to stop with scenario, results and checkpoints.
 
-``simulate(...)`` is what ``aerofmu run`` calls. Whatever happens mid-run (an FMU
-returning error or fatal, an exception, Ctrl-C), results already written are flushed and
-kept, every FMU is released (only freed after fmi2Fatal), and a :class:`RunResult` says
-what happened, where and when; only a system that cannot be set up raises.
+``simulate(...)`` is what ``aerofmu run`` calls. Everything it is given is checked
+first (:mod:`orchestrator.preflight`), then every FMU is extracted once
+(:class:`~orchestrator.archive.ExtractionPool`), and only then is anything instantiated.
+Whatever happens mid-run (an FMU returning error or fatal, an exception, SIGINT or
+SIGTERM), results already written are flushed and kept, every FMU is released (only
+freed after fmi2Fatal), the extraction folders are removed, and a :class:`RunResult`
+says what happened, where and when; only a system that cannot be set up raises.
 """
 
 from __future__ import annotations
 
+import contextlib
+import copy
+import dataclasses
 import fnmatch
 import logging
-import math
+import signal
+import threading
 import time as clock
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -18,8 +25,10 @@ from pathlib import Path
 import numpy as np
 
 from . import checkpoint
+from .archive import ArchiveError, ExtractionPool
 from .component import ComponentFailure
 from .master import Master, MasterOptions
+from .preflight import check_run
 from .system import System, SystemDefinitionError
 
 log = logging.getLogger("aerofmu.run")
@@ -34,6 +43,7 @@ class RunResult:
     checkpoints: list[Path] = field(default_factory=list)
     report: dict = field(default_factory=dict)
     wall_time: float = 0.0
+    signal: int | None = None           # the signal that interrupted the run
 
     @property
     def ok(self) -> bool:
@@ -58,6 +68,37 @@ class RunResult:
         if self.output:
             lines.append(f"  results: {self.output}")
         return "\n".join(lines)
+
+
+class Interrupted(KeyboardInterrupt):
+    """SIGINT or SIGTERM arrived; the run ends as a failure does."""
+
+    def __init__(self, signum: int):
+        super().__init__(signal.Signals(signum).name)
+        self.signum = signum
+
+
+@contextlib.contextmanager
+def interruptible():
+    """SIGINT and SIGTERM raise :class:`Interrupted` once; a second signal during the
+    cleanup that follows is ignored, so results are flushed and FMUs freed. Outside the
+    main thread (where Python cannot take signals) nothing changes."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    received = []
+
+    def handler(signum, _frame):
+        if not received:
+            received.append(signum)
+            raise Interrupted(signum)
+
+    previous = {s: signal.signal(s, handler) for s in (signal.SIGINT, signal.SIGTERM)}
+    try:
+        yield
+    finally:
+        for s, old in previous.items():
+            signal.signal(s, old)
 
 
 def load(system: System | str | Path) -> System:
@@ -89,27 +130,54 @@ def simulate(system: System | str | Path, *, stop_time: float | None = None,
              output: str | Path | None = None, record: list[str] | None = None,
              decimation: int = 1, checkpoint_at: list[float] = (),
              checkpoint_dir: str | Path | None = None, resume: str | Path | None = None,
-             progress: bool | None = None) -> RunResult:
-    """Run ``system`` (a System, an .ssp archive or an SSP folder) and return what happened."""
-    system = load(system)
-    for component, fmu in (replace or {}).items():
-        from .swap import apply_swap
-        system = apply_swap(system, component, Path(fmu))
-    if scenario is not None and not hasattr(scenario, "values_at"):
-        from .scenario import Scenario
-        scenario = Scenario.load(Path(scenario))
-    stop = stop_time if stop_time is not None else (system.stop_time or 10.0)
-    if not (math.isfinite(stop) and stop > system.start_time):
-        raise SystemDefinitionError(f"stop time {stop!r} must be after the start time {system.start_time}")
+             progress: bool | None = None, report: str | Path | None = None) -> RunResult:
+    """Run ``system`` (a System, an .ssp archive or an SSP folder) and return what happened.
 
+    ``report`` is only checked here (that it can be written); the caller writes it."""
+    with interruptible():
+        system = load(system)
+        for component, fmu in (replace or {}).items():
+            from .swap import apply_swap
+            system = apply_swap(system, component, Path(fmu))
+        if scenario is not None and not hasattr(scenario, "values_at"):
+            from .scenario import Scenario
+            scenario = Scenario.load(Path(scenario))
+        options = copy.copy(options) if options else MasterOptions()
+        options.check()
+        plan = check_run(system, stop_time=stop_time, options=options, parameters=parameters,
+                         output=output, decimation=decimation, checkpoint_at=checkpoint_at,
+                         checkpoint_dir=checkpoint_dir, resume=resume, report=report)
+        with ExtractionPool() as pool:
+            unpacked = _unpacked(system, pool)
+            return _run(unpacked, pool, plan, options, scenario, output, record, decimation,
+                        checkpoint_dir, progress)
+
+
+def _unpacked(system: System, pool: ExtractionPool) -> System:
+    """A copy of ``system`` whose components run from the pool's folders: each FMU is
+    extracted once, and every entry is checked before any is instantiated."""
+    unpacked = copy.copy(system)
+    unpacked.components = {}
+    for name, spec in system.components.items():
+        try:
+            folder = pool.folder(spec.source)
+        except ArchiveError as exc:
+            raise SystemDefinitionError(f"component {name!r}: unsafe or unreadable FMU: {exc}") from None
+        unpacked.components[name] = dataclasses.replace(spec, source=folder)
+    return unpacked
+
+
+def _run(system: System, pool: ExtractionPool, plan, options: MasterOptions, scenario, output,
+         record, decimation, checkpoint_dir, progress) -> RunResult:
+    stop = plan.stop_time
     started = clock.perf_counter()
     result = RunResult("failed", system.start_time)
     master = writer = bar = None
     try:
-        master = Master(system, options, parameters=parameters,
+        master = Master(system, options, parameters=plan.parameters,
                         overrides=list(scenario.targets) if scenario else [])
         master.initialize()
-        extra = checkpoint.restore(master, resume) if resume else {}
+        extra = checkpoint.restore(master, plan.resume) if plan.resume else {}
         if scenario is not None and extra.get("scenario") is not None:
             scenario.set_state(extra["scenario"])
         result.time = master.time
@@ -127,7 +195,7 @@ def simulate(system: System | str | Path, *, stop_time: float | None = None,
             result.output = Path(output)
         from .progress import Progress
         bar = Progress(stop, enabled=progress, start_time=master.time)
-        pending = sorted(t for t in checkpoint_at if t > master.time)
+        pending = [t for t in plan.checkpoint_at if t > master.time]
 
         def record_row(force=False):
             if writer is not None:
@@ -170,20 +238,27 @@ def simulate(system: System | str | Path, *, stop_time: float | None = None,
     except ComponentFailure as failure:
         result.status, result.reason = "failed", str(failure)
         log.error("%s", failure)
+    except Interrupted as interrupt:
+        result.status, result.signal = "interrupted", interrupt.signum
+        result.reason = f"interrupted by {signal.Signals(interrupt.signum).name}"
     except KeyboardInterrupt:
         result.status, result.reason = "interrupted", "interrupted by the user"
     except SystemDefinitionError:
         raise
     except Exception as exc:  # a bug or an unexpected FMU behaviour: keep the results
         result.status, result.reason = "failed", f"{type(exc).__name__}: {exc}"
-        log.exception("run failed")
+        log.error("run failed: %s", result.reason)
+        log.debug("run failed", exc_info=True)
     finally:
         if bar is not None:
             bar.close()
+        kept = []
         if master is not None:
             result.report = master.report()
             master.close()
+            kept = [c.instance.unzip_dir for c in master.components.values() if c.fatal]
         if writer is not None:
             writer.close()
+        pool.close(keep=kept)
         result.wall_time = clock.perf_counter() - started
     return result

@@ -17,6 +17,8 @@ here that is an error (a typo in a parameter file should not pass silently) unle
 
 from __future__ import annotations
 
+import math
+
 from ..system import SystemDefinitionError
 from .flatten import FlatStructure, Node, join
 from .fmu_interface import PYTHON_TYPES, FmuInterface, FmuVariable
@@ -101,6 +103,14 @@ class _Applier:
         converted = self._value(variable, value, entry, parameter_set, fmu, via, context)
         if variable.type == "Real":
             converted = transformation(converted)
+            if not math.isfinite(converted):
+                raise SystemDefinitionError(f"{context}: {component}.{name} would be {converted!r}, "
+                                            "not a finite number")
+        if variable.type in ("Real", "Integer", "Enumeration") and (
+                variable.min is not None and converted < variable.min or
+                variable.max is not None and converted > variable.max):
+            raise SystemDefinitionError(f"{context}: {component}.{name} = {converted!r} is outside "
+                                        f"[{variable.min}, {variable.max}] ({fmu.label})")
         self.flat.components[component].parameters[name] = converted
 
     def _value(self, variable: FmuVariable, value: ParameterValue, entry: MappingEntry | None,

@@ -6,6 +6,7 @@ Only reading is done here; :mod:`.binding` decides which variable each value goe
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 from fmus.toolkit.units import SIUnit
@@ -54,9 +55,12 @@ def parse_boolean(text: str, context: str) -> bool:
 
 def _number(text: str | None, kind, context: str):
     try:
-        return kind(text)
+        value = kind(text)
     except (TypeError, ValueError):
         raise SystemDefinitionError(f"{context}: {text!r} is not a valid {kind.__name__}") from None
+    if kind is float and not math.isfinite(value):
+        raise SystemDefinitionError(f"{context}: {text!r} is not a finite number")
+    return value
 
 
 def read_parameter_set(root) -> ParameterSet:

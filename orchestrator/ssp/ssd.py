@@ -10,6 +10,7 @@ components in nested systems, are relative to the SSD file (SSP 1.0, Component
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -121,6 +122,9 @@ def read_ssd(path: Path, resolver: SourceResolver, label: str) -> SsdDocument:
     if experiment is not None:
         start = _optional_float(experiment, "startTime")
         stop = _optional_float(experiment, "stopTime")
+        if start is not None and stop is not None and not stop > start:
+            raise SystemDefinitionError(f"{where(experiment)}: stopTime={stop!r} is not after "
+                                        f"startTime={start!r}")
         step = _osp_step_size(experiment)
     step = step if step is not None else _osp_step_size(system)
     return SsdDocument(root.get("name", ""), root.get("description", ""), reader.system(system),
@@ -180,7 +184,7 @@ class _Reader:
         for annotation in _osp_annotations(node):
             for element in annotation:   # libcosim matches the prefix only: accept any namespace
                 if isinstance(element.tag, str) and element.tag.endswith("}StepSizeHint"):
-                    hint = _optional_float(element, "value")
+                    hint = _optional_float(element, "value", positive=True)
         return SsdComponent(_name(node), self.connectors(node), self.bindings(node), where(node),
                             source=source, step_size_hint=hint)
 
@@ -285,14 +289,20 @@ def _name(node) -> str:
     return name
 
 
-def _optional_float(node, attribute: str) -> float | None:
+def _optional_float(node, attribute: str, positive: bool = False) -> float | None:
+    """The attribute as a finite number (and > 0 if ``positive``), or None if absent."""
     text = node.get(attribute)
     if text is None:
         return None
     try:
-        return float(text)
+        value = float(text)
     except ValueError:
         raise SystemDefinitionError(f"{where(node)}: {attribute}={text!r} is not a number") from None
+    if not math.isfinite(value):
+        raise SystemDefinitionError(f"{where(node)}: {attribute}={text!r} is not a finite number")
+    if positive and not value > 0:
+        raise SystemDefinitionError(f"{where(node)}: {attribute}={text!r} must be positive")
+    return value
 
 
 def _osp_annotations(node):
@@ -310,7 +320,7 @@ def _osp_step_size(node) -> float | None:
         for element in annotation.iter():
             local = element.tag.rpartition("}")[2] if isinstance(element.tag, str) else ""
             if local == "FixedStepAlgorithm":
-                return _optional_float(element, "baseStepSize")
+                return _optional_float(element, "baseStepSize", positive=True)
             if local == "FixedStepMaster":
-                return _optional_float(element, "stepSize")
+                return _optional_float(element, "stepSize", positive=True)
     return None

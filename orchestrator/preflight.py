@@ -1,0 +1,199 @@
+"""Everything a run is given, checked before any FMU is instantiated.
+
+:func:`check_run` takes what :func:`orchestrator.run.simulate` was asked to do and
+refuses, with :class:`~orchestrator.system.SystemDefinitionError` naming the argument,
+file, component or variable: FMU archives that are unsafe (their interfaces are read
+and their entries inspected here), start/stop times and a step that are not finite or
+would take more than :data:`MAX_STEPS` steps, parameter values of the wrong type, not
+finite or outside the variable's [min, max], checkpoint times outside the run, output,
+report and checkpoint paths that cannot be written, and a ``--resume`` checkpoint that
+is damaged or belongs to another system. What it returns is what the run then uses.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import tempfile
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from .ssp.fmu_interface import FmuInterface, FmuVariable, read_fmu_interface
+from .system import System, SystemDefinitionError
+
+#: The most (sub-)steps a run may take: steps of the macro step between start and stop,
+#: times the largest step divisor. At the master's few microseconds per FMU step this
+#: is minutes to hours of wall time; more is almost certainly a mistaken step size.
+MAX_STEPS = 100_000_000
+
+
+@dataclass
+class RunPlan:
+    stop_time: float
+    step_size: float
+    parameters: dict[str, object]                       # "component.variable" -> typed value
+    interfaces: dict[str, FmuInterface]
+    resume: object = None                               # a loaded checkpoint.Checkpoint
+    checkpoint_at: list[float] = field(default_factory=list)
+
+
+def finite(value, what: str) -> float:
+    """``value`` as a finite float, or SystemDefinitionError naming ``what``."""
+    try:
+        number = float(value)
+    except (TypeError, ValueError):
+        raise SystemDefinitionError(f"{what}: {value!r} is not a number") from None
+    if isinstance(value, bool) or not math.isfinite(number):
+        raise SystemDefinitionError(f"{what}: {value!r} is not a finite number")
+    return number
+
+
+def check_run(system: System, *, stop_time, options, parameters: dict | None, output, decimation,
+              checkpoint_at, checkpoint_dir, resume, report=None) -> RunPlan:
+    interfaces = {}
+    for name, spec in system.components.items():
+        try:
+            interfaces[name] = read_fmu_interface(spec.source)
+        except SystemDefinitionError as exc:
+            raise SystemDefinitionError(f"component {name!r} ({spec.source}): {exc}") from None
+    start = finite(system.start_time, f"system {system.name!r} start time")
+    stop = finite(stop_time if stop_time is not None else (system.stop_time or 10.0), "stop time")
+    if not stop > start:
+        raise SystemDefinitionError(f"stop time {stop!r} must be after the start time {start!r}")
+    step = options.step_size if options.step_size is not None else (system.step_size or 0.01)
+    step = finite(step, "step size")
+    if not step > 0:
+        raise SystemDefinitionError(f"step size {step!r} must be positive")
+    if step > stop - start:
+        raise SystemDefinitionError(f"step size {step!r} s is longer than the run "
+                                    f"({start!r} to {stop!r} s)")
+    divisor = max((spec.step_divisor for spec in system.components.values()), default=1)
+    steps = math.ceil((stop - start) / step) * divisor
+    if steps > MAX_STEPS:
+        raise SystemDefinitionError(
+            f"the run would take {steps:.3g} steps ({stop - start:.6g} s / {step:.3g} s"
+            f"{f' x step divisor {divisor}' if divisor > 1 else ''}), more than the limit of "
+            f"{MAX_STEPS:.0e}: use a larger step or a shorter run")
+    if isinstance(decimation, bool) or not isinstance(decimation, int) or decimation < 1:
+        raise SystemDefinitionError(f"decimation {decimation!r} must be a whole number >= 1")
+    values = {}
+    for spec in system.components.values():
+        for variable, value in spec.parameters.items():
+            values[f"{spec.name}.{variable}"] = value
+    given = {}
+    for name, value in (parameters or {}).items():
+        component, variable = system.split(name)
+        given[f"{component}.{variable}"] = value
+    for name, value in {**values, **given}.items():
+        component, variable = system.split(name)
+        source = "parameter" if name in given else f"system parameter {name}"
+        typed = parameter_value(interfaces[component], variable, value, f"{source} {name}={value!r}")
+        if name in given:
+            given[name] = typed
+    times = sorted(finite(t, "checkpoint time") for t in checkpoint_at or ())
+    plan = RunPlan(stop, step, given, interfaces, checkpoint_at=times)
+    if resume is not None:
+        from . import checkpoint
+        plan.resume = checkpoint.load(resume)
+        plan.resume.check_fits(system, interfaces, {**values, **given}, options, stop)
+        start = plan.resume.time
+    outside = [t for t in times if not start < t <= stop]
+    if outside:
+        raise SystemDefinitionError(f"checkpoint time(s) {', '.join(f'{t:g}' for t in outside)} "
+                                    f"outside the run ({start:g} s, {stop:g} s]")
+    if output is not None:
+        from .results import _checked_suffix
+        _checked_suffix(Path(output))
+        writable_file(output, "output")
+    if report is not None:
+        writable_file(report, "report")
+    if times:
+        writable_folder(checkpoint_dir if checkpoint_dir is not None else ".", "checkpoint folder")
+    return plan
+
+
+def parameter_value(interface: FmuInterface, name: str, value, label: str):
+    """``value`` (a typed value, or text from a command line) as the FMU variable's type,
+    checked against its causality, its [min, max] and, for Real, finiteness."""
+    variable = interface.variables.get(name)
+    if variable is None:
+        raise SystemDefinitionError(f"{label}: {interface.label} has no variable {name!r}")
+    if not variable.settable_before_initialization and variable.initial != "exact":
+        raise SystemDefinitionError(f"{label}: {name!r} is {variable.causality}/{variable.variability} "
+                                    "and cannot be given a value")
+    typed = _typed(variable, value, label)
+    if variable.type in ("Real", "Integer", "Enumeration"):
+        if variable.min is not None and typed < variable.min or variable.max is not None and typed > variable.max:
+            low = "-inf" if variable.min is None else f"{variable.min:g}"
+            high = "inf" if variable.max is None else f"{variable.max:g}"
+            raise SystemDefinitionError(f"{label}: outside [{low}, {high}] of {variable.type} {name!r}")
+    return typed
+
+
+def _typed(variable: FmuVariable, value, label: str):
+    kind = variable.type
+    if kind == "String":
+        return str(value)
+    if kind == "Boolean":
+        if isinstance(value, bool):
+            return value
+        text = str(value).strip().lower()
+        if text in ("true", "1"):
+            return True
+        if text in ("false", "0"):
+            return False
+        raise SystemDefinitionError(f"{label}: Boolean {variable.name!r} takes true or false")
+    if kind == "Enumeration" and isinstance(value, str) and value in (variable.enumeration or {}):
+        return variable.enumeration[value]
+    if isinstance(value, bool):
+        raise SystemDefinitionError(f"{label}: {kind} {variable.name!r} takes a number, not a boolean")
+    if kind == "Real":
+        try:
+            number = float(value)
+        except (TypeError, ValueError):
+            raise SystemDefinitionError(f"{label}: Real {variable.name!r} takes a number") from None
+        if not math.isfinite(number):
+            raise SystemDefinitionError(f"{label}: Real {variable.name!r} takes a finite number")
+        return number
+    try:       # Integer, Enumeration: a whole number, written as one or as a whole float
+        number = int(value) if not isinstance(value, float) else None
+    except (TypeError, ValueError):
+        number = None
+    if number is None:
+        try:
+            real = float(value)
+        except (TypeError, ValueError):
+            real = math.nan
+        if not (math.isfinite(real) and real.is_integer()):
+            items = f" or one of {', '.join(variable.enumeration)}" if variable.enumeration else ""
+            raise SystemDefinitionError(f"{label}: {kind} {variable.name!r} takes a whole number{items}")
+        number = int(real)
+    if kind == "Enumeration" and variable.enumeration and number not in variable.enumeration.values():
+        raise SystemDefinitionError(f"{label}: {number} is not a value of the enumeration of "
+                                    f"{variable.name!r} ({', '.join(variable.enumeration)})")
+    return number
+
+
+def writable_folder(folder, what: str) -> Path:
+    """``folder``, created if missing, after a probe file was written in it."""
+    folder = Path(folder)
+    if folder.exists() and not folder.is_dir():
+        raise SystemDefinitionError(f"{what} {folder}: exists and is not a folder")
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+        with tempfile.TemporaryFile(dir=folder):
+            pass
+    except OSError as exc:
+        raise SystemDefinitionError(f"{what} {folder}: cannot write there ({exc.strerror or exc})") from None
+    return folder
+
+
+def writable_file(path, what: str) -> Path:
+    """``path`` can be (over)written: not a folder, its folder writable (created if missing)."""
+    path = Path(path)
+    if path.is_dir():
+        raise SystemDefinitionError(f"{what} {path}: is a folder, not a file")
+    writable_folder(path.parent, f"{what} {path}: its folder")
+    if path.exists() and not os.access(path, os.W_OK):
+        raise SystemDefinitionError(f"{what} {path}: the file is not writable")
+    return path
