@@ -68,10 +68,11 @@ def check_run(system: System, *, stop_time, options, parameters: dict | None, ou
         raise SystemDefinitionError(f"step size {step!r} s is longer than the run "
                                     f"({start!r} to {stop!r} s)")
     divisor = max((spec.step_divisor for spec in system.components.values()), default=1)
-    steps = math.ceil((stop - start) / step) * divisor
-    if steps > MAX_STEPS:
+    steps = (stop - start) / step * divisor
+    if not steps <= MAX_STEPS:
+        figure = f"{steps:.3g}" if math.isfinite(steps) else "more than 1e+308"
         raise SystemDefinitionError(
-            f"the run would take {steps:.3g} steps ({stop - start:.6g} s / {step:.3g} s"
+            f"the run would take {figure} steps ({stop - start:.6g} s / {step:.3g} s"
             f"{f' x step divisor {divisor}' if divisor > 1 else ''}), more than the limit of "
             f"{MAX_STEPS:.0e}: use a larger step or a shorter run")
     if isinstance(decimation, bool) or not isinstance(decimation, int) or decimation < 1:

@@ -78,24 +78,41 @@ class Interrupted(KeyboardInterrupt):
         self.signum = signum
 
 
+class SignalGuard:
+    """What :func:`interruptible` caught. While ``deferred`` (FMUs are alive: a pythonfmu
+    FMU runs Python in this interpreter, where an exception raised by a signal handler
+    would surface inside the FMU as fmi2Fatal) a signal is only recorded, and the run loop
+    calls :meth:`check` between steps."""
+
+    def __init__(self):
+        self.received: int | None = None
+        self.deferred = False
+
+    def check(self) -> None:
+        if self.received is not None:
+            raise Interrupted(self.received)
+
+
 @contextlib.contextmanager
 def interruptible():
-    """SIGINT and SIGTERM raise :class:`Interrupted` once; a second signal during the
-    cleanup that follows is ignored, so results are flushed and FMUs freed. Outside the
-    main thread (where Python cannot take signals) nothing changes."""
+    """SIGINT and SIGTERM raise :class:`Interrupted` (at once, or at the next
+    :meth:`SignalGuard.check` while deferred); a second signal during the cleanup that
+    follows is ignored, so results are flushed and FMUs freed. Outside the main thread
+    (where Python cannot take signals) nothing changes."""
+    guard = SignalGuard()
     if threading.current_thread() is not threading.main_thread():
-        yield
+        yield guard
         return
-    received = []
 
     def handler(signum, _frame):
-        if not received:
-            received.append(signum)
-            raise Interrupted(signum)
+        if guard.received is None:
+            guard.received = signum
+            if not guard.deferred:
+                raise Interrupted(signum)
 
     previous = {s: signal.signal(s, handler) for s in (signal.SIGINT, signal.SIGTERM)}
     try:
-        yield
+        yield guard
     finally:
         for s, old in previous.items():
             signal.signal(s, old)
@@ -134,7 +151,7 @@ def simulate(system: System | str | Path, *, stop_time: float | None = None,
     """Run ``system`` (a System, an .ssp archive or an SSP folder) and return what happened.
 
     ``report`` is only checked here (that it can be written); the caller writes it."""
-    with interruptible():
+    with interruptible() as guard:
         system = load(system)
         for component, fmu in (replace or {}).items():
             from .swap import apply_swap
@@ -150,7 +167,7 @@ def simulate(system: System | str | Path, *, stop_time: float | None = None,
         with ExtractionPool() as pool:
             unpacked = _unpacked(system, pool)
             return _run(unpacked, pool, plan, options, scenario, output, record, decimation,
-                        checkpoint_dir, progress)
+                        checkpoint_dir, progress, guard)
 
 
 def _unpacked(system: System, pool: ExtractionPool) -> System:
@@ -168,15 +185,17 @@ def _unpacked(system: System, pool: ExtractionPool) -> System:
 
 
 def _run(system: System, pool: ExtractionPool, plan, options: MasterOptions, scenario, output,
-         record, decimation, checkpoint_dir, progress) -> RunResult:
+         record, decimation, checkpoint_dir, progress, guard: SignalGuard) -> RunResult:
     stop = plan.stop_time
     started = clock.perf_counter()
     result = RunResult("failed", system.start_time)
     master = writer = bar = None
+    guard.deferred = True
     try:
         master = Master(system, options, parameters=plan.parameters,
                         overrides=list(scenario.targets) if scenario else [])
         master.initialize()
+        guard.check()
         extra = checkpoint.restore(master, plan.resume) if plan.resume else {}
         if scenario is not None and extra.get("scenario") is not None:
             scenario.set_state(extra["scenario"])
@@ -223,6 +242,7 @@ def _run(system: System, pool: ExtractionPool, plan, options: MasterOptions, sce
                 stops = [a for a in scenario.check(master.time, values) if a.kind == "stop"]
             apply_scenario()  # the inputs from this time on, recorded with the outputs
             record_row()
+            guard.check()     # SIGINT/SIGTERM: stop here, this step's row recorded
             if stops:
                 result.status, result.reason = "stopped", stops[0].reason
                 break

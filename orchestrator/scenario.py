@@ -119,7 +119,7 @@ class Scenario:
         except OSError as exc:
             raise ScenarioError(f"{path}: cannot read the scenario "
                                 f"({exc.strerror or exc})") from None
-        except tomllib.TOMLDecodeError as exc:
+        except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
             raise ScenarioError(f"{path}: not valid TOML ({exc})") from None
         return cls.from_dict(data, source=str(path), folder=path.parent)
 
@@ -280,6 +280,8 @@ def _read_table_file(path: Path, where: str) -> list[list[str]]:
         lines = path.read_text().splitlines()
     except OSError as exc:
         raise ScenarioError(f"{where}: cannot read the table ({exc.strerror or exc})") from None
+    except UnicodeDecodeError as exc:
+        raise ScenarioError(f"{where}: not a text file ({exc})") from None
     rows = [line.split(",") for line in lines if line.strip() and not line.startswith("#")]
     if rows and not _is_number(rows[0][0]):
         rows = rows[1:]                       # a header line such as "time,value"

@@ -34,6 +34,8 @@ def load_system(path: str | Path, *, ignore_unknown_parameters: bool = False) ->
     as the returned System (``Component.source`` points into it).
     """
     path = Path(path)
+    if not path.exists():
+        raise SystemDefinitionError(f"{path}: no such file or folder")
     extracted = None
     if path.is_file() and path.suffix.lower() == ".ssp":
         if not zipfile.is_zipfile(path):
