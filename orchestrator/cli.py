@@ -279,9 +279,9 @@ def _dispatch(args) -> int:
         return fail(128 + exc.signum, f"interrupted by {signal.Signals(exc.signum).name}")
     except KeyboardInterrupt:
         return fail(128 + signal.SIGINT, "interrupted")
-    except OSError as exc:
+    except OSError as exc:    # a run catches its own: this is a path that cannot be used
         where = f"{exc.filename}: " if exc.filename else ""
-        return fail(FAILED, f"{where}{exc.strerror or exc}")
+        return fail(BAD_INPUT, f"{where}{exc.strerror or exc}")
     except Exception as exc:   # a bug: say so, in one line
         return fail(FAILED, f"internal error, {type(exc).__name__}: {exc}"
                             f"{'' if debug else ' (run again with --debug for the traceback)'}")

@@ -12,6 +12,7 @@ is damaged or belongs to another system. What it returns is what the run then us
 
 from __future__ import annotations
 
+import fnmatch
 import math
 import os
 import tempfile
@@ -49,7 +50,8 @@ def finite(value, what: str) -> float:
 
 
 def check_run(system: System, *, stop_time, options, parameters: dict | None, output, decimation,
-              checkpoint_at, checkpoint_dir, resume, report=None) -> RunPlan:
+              checkpoint_at, checkpoint_dir, resume, report=None, record=None,
+              scenario=None) -> RunPlan:
     interfaces = {}
     for name, spec in system.components.items():
         try:
@@ -91,6 +93,7 @@ def check_run(system: System, *, stop_time, options, parameters: dict | None, ou
         typed = parameter_value(interfaces[component], variable, value, f"{source} {name}={value!r}")
         if name in given:
             given[name] = typed
+    _check_names(system, interfaces, record, scenario)
     times = sorted(finite(t, "checkpoint time") for t in checkpoint_at or ())
     plan = RunPlan(stop, step, given, interfaces, checkpoint_at=times)
     if resume is not None:
@@ -111,6 +114,32 @@ def check_run(system: System, *, stop_time, options, parameters: dict | None, ou
     if times:
         writable_folder(checkpoint_dir if checkpoint_dir is not None else ".", "checkpoint folder")
     return plan
+
+
+def _check_names(system: System, interfaces: dict[str, FmuInterface], record, scenario) -> None:
+    """Scenario targets are unconnected Real inputs, what triggers watch and what --record
+    asks for exists (the names the run will record: Real outputs and driven inputs)."""
+    names = [f"{component}.{v.name}" for component, interface in interfaces.items()
+             for v in interface.variables.values() if v.causality == "output" and v.type == "Real"]
+    targets = list(scenario.targets) if scenario is not None else []
+    connected = {(c.end_component, c.end_connector) for c in system.connections}
+    for target in targets:
+        component, variable = system.split(target)
+        found = interfaces[component].variables.get(variable)
+        if found is None or found.causality != "input" or found.type != "Real":
+            raise SystemDefinitionError(f"scenario {scenario.source}: target {target} is not a Real "
+                                        f"input of component {component!r}")
+        if (component, variable) in connected:
+            raise SystemDefinitionError(f"scenario {scenario.source}: target {target} is connected; "
+                                        "a scenario may only drive unconnected inputs")
+    names += targets
+    for watched in scenario.monitored if scenario is not None else ():
+        if watched not in names:
+            raise SystemDefinitionError(f"scenario {scenario.source}: a trigger watches {watched}, "
+                                        "which is neither a Real output nor an input the scenario drives")
+    missing = [p for p in record or () if not any(fnmatch.fnmatchcase(n, p) for n in names)]
+    if missing:
+        raise SystemDefinitionError(f"--record: nothing matches {', '.join(missing)}")
 
 
 def parameter_value(interface: FmuInterface, name: str, value, label: str):
@@ -178,9 +207,9 @@ def _typed(variable: FmuVariable, value, label: str):
 def writable_folder(folder, what: str) -> Path:
     """``folder``, created if missing, after a probe file was written in it."""
     folder = Path(folder)
-    if folder.exists() and not folder.is_dir():
-        raise SystemDefinitionError(f"{what} {folder}: exists and is not a folder")
     try:
+        if folder.exists() and not folder.is_dir():
+            raise SystemDefinitionError(f"{what} {folder}: exists and is not a folder")
         folder.mkdir(parents=True, exist_ok=True)
         with tempfile.TemporaryFile(dir=folder):
             pass
@@ -190,11 +219,21 @@ def writable_folder(folder, what: str) -> Path:
 
 
 def writable_file(path, what: str) -> Path:
-    """``path`` can be (over)written: not a folder, its folder writable (created if missing)."""
+    """``path`` can be (over)written: not a folder, its folder writable (created if missing),
+    the file itself openable for writing (a probe, removed again if it did not exist)."""
     path = Path(path)
-    if path.is_dir():
-        raise SystemDefinitionError(f"{what} {path}: is a folder, not a file")
+    try:
+        if path.is_dir():
+            raise SystemDefinitionError(f"{what} {path}: is a folder, not a file")
+    except OSError as exc:
+        raise SystemDefinitionError(f"{what} {path}: {exc.strerror or exc}") from None
     writable_folder(path.parent, f"{what} {path}: its folder")
-    if path.exists() and not os.access(path, os.W_OK):
-        raise SystemDefinitionError(f"{what} {path}: the file is not writable")
+    existed = path.exists()
+    try:
+        with open(path, "ab"):
+            pass
+    except OSError as exc:
+        raise SystemDefinitionError(f"{what} {path}: cannot write it ({exc.strerror or exc})") from None
+    if not existed:
+        path.unlink()
     return path

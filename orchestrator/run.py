@@ -163,7 +163,8 @@ def simulate(system: System | str | Path, *, stop_time: float | None = None,
         options.check()
         plan = check_run(system, stop_time=stop_time, options=options, parameters=parameters,
                          output=output, decimation=decimation, checkpoint_at=checkpoint_at,
-                         checkpoint_dir=checkpoint_dir, resume=resume, report=report)
+                         checkpoint_dir=checkpoint_dir, resume=resume, report=report,
+                         record=record, scenario=scenario)
         with ExtractionPool() as pool:
             unpacked = _unpacked(system, pool)
             return _run(unpacked, pool, plan, options, scenario, output, record, decimation,

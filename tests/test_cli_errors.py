@@ -370,3 +370,28 @@ def test_the_step_limit_is_documented():
 def test_bad_input_logs_no_traceback(aerofmu, caplog):
     with caplog.at_level(logging.DEBUG):
         refused(aerofmu, r"Real 'mass' takes a number", *run_pair("--param", "a.mass=x"))
+
+
+@pytest.mark.parametrize("scenario, pattern", [
+    ('[[override]]\ntarget = "a.x"\nkind = "step"\ntime = 0.1\nvalue = 1.0\n',
+     r"scenario .*s\.toml: target a\.x is not a Real input of component 'a'"),
+    ('[[override]]\ntarget = "a.force"\nkind = "step"\ntime = 0.1\nvalue = 1.0\n',
+     r"target a\.force is connected; a scenario may only drive unconnected inputs"),
+    ('[[trigger]]\nvariable = "a.nothing"\nthreshold = 0.0\naction = "stop"\n',
+     r"a trigger watches a\.nothing, which is neither a Real output nor an input the scenario drives"),
+    ('[[override]]\ntarget = "q.x"\nkind = "step"\ntime = 0.1\nvalue = 1.0\n', r"'q\.x' names no variable"),
+    ('[[override]]\ntarget = "a.force"\nkind = "step"\ntime = "soon"\nvalue = 1.0\n',
+     r"s\.toml: \[\[override\]\] 1 \(step\): key 'time': 'soon' is not a finite number"),
+])
+def test_scenario_names_are_checked_before_anything_runs(aerofmu, tmp_path, scenario, pattern):
+    path = tmp_path / "s.toml"
+    path.write_text(scenario)
+    refused(aerofmu, pattern, *run_pair("--scenario", path))
+
+
+def test_record_patterns_and_names_too_long(aerofmu, tmp_path):
+    refused(aerofmu, r"--record: nothing matches c\.\*", *run_pair("--record", "a.*", "--record", "c.*"))
+    refused(aerofmu, r"output .*r\.csv: File name too long",
+            *run_pair("--output", tmp_path / ("r" * 300 + ".csv")))
+    refused(aerofmu, r"File name too long", "run", tmp_path / ("s" * 300 + ".ssp"))
+    refused(aerofmu, r"File name too long", *run_pair("--resume", tmp_path / ("c" * 300 + ".zip")))
