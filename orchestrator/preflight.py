@@ -26,6 +26,7 @@ from .system import System, SystemDefinitionError
 #: times the largest step divisor. At the master's few microseconds per FMU step this
 #: is minutes to hours of wall time; more is almost certainly a mistaken step size.
 MAX_STEPS = 100_000_000
+FMI2_INTEGER = (-2**31, 2**31 - 1)     # fmi2Integer is a C int
 
 
 @dataclass
@@ -198,6 +199,9 @@ def _typed(variable: FmuVariable, value, label: str):
             items = f" or one of {', '.join(variable.enumeration)}" if variable.enumeration else ""
             raise SystemDefinitionError(f"{label}: {kind} {variable.name!r} takes a whole number{items}")
         number = int(real)
+    if not FMI2_INTEGER[0] <= number <= FMI2_INTEGER[1]:
+        raise SystemDefinitionError(f"{label}: {kind} {variable.name!r} takes a 32-bit fmi2Integer, "
+                                    f"[{FMI2_INTEGER[0]}, {FMI2_INTEGER[1]}]")
     if kind == "Enumeration" and variable.enumeration and number not in variable.enumeration.values():
         raise SystemDefinitionError(f"{label}: {number} is not a value of the enumeration of "
                                     f"{variable.name!r} ({', '.join(variable.enumeration)})")

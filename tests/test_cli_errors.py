@@ -58,6 +58,7 @@ def run_pair(*extra):
     (["--param", "a.mass=nan"], r"parameter a\.mass='nan': Real 'mass' takes a finite number"),
     (["--param", "a.mass=-1"], r"parameter a\.mass='-1': outside \[1e-06, inf\] of Real 'mass'"),
     (["--param", "a.substeps=2.5"], r"parameter a\.substeps='2\.5': Integer 'substeps' takes a whole number"),
+    (["--param", "a.substeps=99999999999999999999"], r"Integer 'substeps' takes a 32-bit fmi2Integer, \[-2147483648, 2147483647\]"),
     (["--param", "a.nothing=1"], r"parameter a\.nothing='1': Oscillator\.fmu/modelDescription\.xml has no variable 'nothing'"),
     (["--param", "a.x=1"], r"parameter a\.x='1': 'x' is output/continuous and cannot be given a value"),
     (["--param", "c.mass=1"], r"'c\.mass' names no variable of a component of system 'oscillator_pair'"),

@@ -53,7 +53,8 @@ def load_system(path: str | Path, *, ignore_unknown_parameters: bool = False) ->
         label = str(ssd)
     try:
         if not ssd.is_file():
-            raise SystemDefinitionError(f"{path}: no {ssd.name} found")
+            raise SystemDefinitionError(f"{path}: no {ssd.name} found" if path.is_dir() or extracted else
+                                        f"{path}: not an .ssp archive, an SSP folder or an .ssd file")
         system = _load(read_ssd(ssd, resolver, label), ignore_unknown_parameters)
     except BaseException:
         if extracted is not None:
