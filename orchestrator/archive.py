@@ -20,6 +20,7 @@ from __future__ import annotations
 import logging
 import shutil
 import stat
+import struct
 import tempfile
 import weakref
 import zipfile
@@ -78,6 +79,9 @@ def inspect(archive: str | Path, *, label: str | None = None, max_entries: int =
     label = label or str(archive)
     if not archive.is_file():
         raise ArchiveError(label, "no such file")
+    declared = _declared_entries(archive)
+    if declared is not None and declared > max_entries:   # before zipfile reads the directory
+        raise ArchiveError(label, f"has {declared} entries, more than the limit of {max_entries}")
     try:
         with zipfile.ZipFile(archive) as zf:
             infos = zf.infolist()
@@ -128,6 +132,28 @@ def inspect(archive: str | Path, *, label: str | None = None, max_entries: int =
         raise ArchiveError(label, f"unpacks to {total} bytes from {packed}: compressed more than "
                                   f"{max_ratio}:1 in all (zip bomb?)")
     return entries
+
+
+def _declared_entries(archive: Path) -> int | None:
+    """The entry count the end-of-central-directory record declares (APPNOTE 4.3.16,
+    and 4.3.14 for zip64), read from the archive's tail; None if there is none."""
+    try:
+        with open(archive, "rb") as file:
+            file.seek(0, 2)
+            size = file.tell()
+            file.seek(max(0, size - (1 << 16) - 22))
+            tail = file.read()
+    except OSError:
+        return None
+    end = tail.rfind(b"PK\x05\x06")
+    if end < 0 or end + 22 > len(tail):
+        return None
+    count = struct.unpack_from("<H", tail, end + 10)[0]
+    if count == 0xFFFF:
+        zip64 = tail.rfind(b"PK\x06\x06", 0, end)
+        if zip64 >= 0 and zip64 + 40 <= len(tail):
+            count = struct.unpack_from("<Q", tail, zip64 + 32)[0]
+    return count
 
 
 def extract(archive: str | Path, target: str | Path | None = None, *, label: str | None = None,

@@ -159,3 +159,18 @@ def test_a_pool_extracts_each_fmu_once_and_removes_its_folders(tmp_path):
         assert (first / "resources" / "r.txt").read_bytes() == b"r"
         assert pool.folder(first) == first                       # a folder is used as it is
     assert not first.exists()
+
+
+def test_a_huge_declared_entry_count_is_refused_before_the_directory_is_parsed(tmp_path, monkeypatch):
+    path = zip_of(tmp_path / "claims.zip", {"a": b"a"}, zipfile.ZIP_STORED)
+    data = bytearray(path.read_bytes())
+    end = data.rfind(b"PK\x05\x06")
+    data[end + 8:end + 12] = struct.pack("<HH", 60_000, 60_000)   # entries on this disk, in all
+
+    def no_parse(*_):
+        raise AssertionError("zipfile parsed the directory")
+
+    path.write_bytes(bytes(data))
+    monkeypatch.setattr(zipfile, "ZipFile", no_parse)
+    with pytest.raises(ArchiveError, match=r"claims\.zip: has 60000 entries, more than the limit of 10000"):
+        inspect(path)
