@@ -90,7 +90,7 @@ def check_run(system: System, *, stop_time, options, parameters: dict | None, ou
         given[f"{component}.{variable}"] = value
     for name, value in {**values, **given}.items():
         component, variable = system.split(name)
-        source = "parameter" if name in given else f"system parameter {name}"
+        source = "parameter" if name in given else "system parameter"
         typed = parameter_value(interfaces[component], variable, value, f"{source} {name}={value!r}")
         if name in given:
             given[name] = typed

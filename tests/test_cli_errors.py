@@ -200,6 +200,23 @@ def test_unsafe_entries_inside_an_embedded_fmu(aerofmu, tmp_path):
             with_fmu(tmp_path, None, "enc.ssp", lambda fmu: patched_flags(fmu, 6, 8, 1)))
 
 
+def test_a_bad_crc_inside_an_embedded_fmu_is_found_before_anything_is_instantiated(aerofmu, tmp_path,
+                                                                                   monkeypatch):
+    import orchestrator.run as run_module
+
+    def stored_and_damaged(fmu: bytes) -> bytes:
+        data = repack(fmu, None, compression=zipfile.ZIP_STORED)
+        text = zipfile.ZipFile(PAIR).open("resources/Oscillator.fmu")
+        content = zipfile.ZipFile(text).read("resources/pythonfmu/enums.py")   # stored: verbatim
+        assert data.count(content) == 1
+        return data.replace(content, content[:100] + bytes([content[100] ^ 1]) + content[101:], 1)
+
+    monkeypatch.setattr(run_module, "Master", lambda *_, **__: pytest.fail("instantiated"))
+    refused(aerofmu, r"component 'a': unsafe or unreadable FMU: Oscillator\.fmu: entry "
+                     r"'resources/pythonfmu/enums\.py' is damaged \(Bad CRC-32",
+            "run", with_fmu(tmp_path, None, "crc.ssp", stored_and_damaged))
+
+
 def test_a_model_description_without_guid(aerofmu, tmp_path):
     def no_guid(entries):
         text = entries["modelDescription.xml"].decode()
