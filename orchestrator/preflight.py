@@ -14,7 +14,6 @@ from __future__ import annotations
 
 import fnmatch
 import math
-import os
 import tempfile
 from dataclasses import dataclass, field
 from pathlib import Path

@@ -45,6 +45,8 @@ def refused(aerofmu, pattern: str, *argv, status: int = 2) -> str:
     code, out, err = aerofmu(*argv)
     assert code == status, (code, out, err)
     assert re.search(pattern, err), f"{pattern!r} not in {err!r}"
+    if not err.startswith("usage:"):                 # argparse prints its usage first
+        assert err.count("\n") == 1, err              # else: one message, one line
     return err
 
 
@@ -311,7 +313,8 @@ def test_a_resume_refuses_another_fmu(aerofmu, saved_checkpoint, tmp_path):
 
 
 def damaged_checkpoint(saved, path, edit):
-    return repack(saved, path, edit) and path
+    repack(saved, path, edit)
+    return path
 
 
 @pytest.mark.parametrize("edit, pattern", [
