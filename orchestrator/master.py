@@ -89,6 +89,14 @@ class MasterOptions:
             problems.append("extrapolation order must be 0 or 1")
         if not 0 < self.relaxation <= 2:
             problems.append("relaxation must lie in (0, 2]")
+        for name in ("rtol", "atol", "iteration_tolerance", "min_step", "max_step"):
+            value = getattr(self, name)
+            if (value is not None or name in ("rtol", "atol", "iteration_tolerance")) and not (
+                    isinstance(value, (int, float)) and 0 < value < math.inf):
+                problems.append(f"{name} {value!r} must be a positive finite number")
+        if isinstance(self.max_iterations, bool) or not isinstance(self.max_iterations, int) \
+                or self.max_iterations < 1:
+            problems.append(f"max_iterations {self.max_iterations!r} must be a whole number >= 1")
         if problems:
             raise SystemDefinitionError("; ".join(problems))
 
@@ -122,7 +130,7 @@ class Master:
         self._previous_error = 1.0
         self._time_compensation = 0.0
         self._plan_connections(overrides)
-        missing = [f"{c.name}: {c.source}" for c in system.components.values() if not Path(c.source).is_file()]
+        missing = [f"{c.name}: {c.source}" for c in system.components.values() if not Path(c.source).exists()]
         if missing:
             raise SystemDefinitionError("FMU file(s) not found: " + "; ".join(missing))
         try:

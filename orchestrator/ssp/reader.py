@@ -34,6 +34,8 @@ def load_system(path: str | Path, *, ignore_unknown_parameters: bool = False) ->
     as the returned System (``Component.source`` points into it).
     """
     path = Path(path)
+    if not path.exists():
+        raise SystemDefinitionError(f"{path}: no such file or folder")
     extracted = None
     if path.is_file() and path.suffix.lower() == ".ssp":
         if not zipfile.is_zipfile(path):
@@ -41,7 +43,7 @@ def load_system(path: str | Path, *, ignore_unknown_parameters: bool = False) ->
         try:
             extracted = extract(path)
         except ArchiveError as exc:
-            raise SystemDefinitionError(f"{path}: unsafe or unreadable archive: {exc}") from exc
+            raise SystemDefinitionError(f"{path}: unsafe or unreadable archive: {exc.detail}") from None
         ssd = extracted / DEFAULT_SSD
         resolver = SourceResolver(ssd, extracted, path.resolve().parent, f"{path.name}!/")
         label = f"{path.name}!/{DEFAULT_SSD}"
@@ -51,7 +53,8 @@ def load_system(path: str | Path, *, ignore_unknown_parameters: bool = False) ->
         label = str(ssd)
     try:
         if not ssd.is_file():
-            raise SystemDefinitionError(f"{path}: no {ssd.name} found")
+            raise SystemDefinitionError(f"{path}: no {ssd.name} found" if path.is_dir() or extracted else
+                                        f"{path}: not an .ssp archive, an SSP folder or an .ssd file")
         system = _load(read_ssd(ssd, resolver, label), ignore_unknown_parameters)
     except BaseException:
         if extracted is not None:
@@ -67,7 +70,7 @@ def _load(document: SsdDocument, ignore_unknown_parameters: bool) -> System:
     systems = list(_walk(document.system, ""))
     components = {join(path, name): component for path, system in systems
                   for name, component in system.components.items()}
-    interfaces = {name: read_fmu_interface(component.source) for name, component in components.items()}
+    interfaces = {name: _interface(name, component) for name, component in components.items()}
     declared = dict(document.units)
     for _, system in systems:
         for dictionary in system.dictionaries.values():
@@ -84,6 +87,14 @@ def _load(document: SsdDocument, ignore_unknown_parameters: bool) -> System:
                   start_time=document.start_time if document.start_time is not None else 0.0,
                   stop_time=document.stop_time, step_size=step_size,
                   description=document.description)
+
+
+def _interface(name: str, component):
+    """The component's FMU interface, read (and its archive inspected) before anything runs."""
+    try:
+        return read_fmu_interface(component.source)
+    except SystemDefinitionError as exc:
+        raise SystemDefinitionError(f"{component.where} {name!r}: {exc}") from None
 
 
 def _walk(system: SsdSystem, path: str):
