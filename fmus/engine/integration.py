@@ -23,6 +23,7 @@ states list arithmetic is faster than array calls).
 from __future__ import annotations
 
 import math
+from operator import mul
 
 GAMMA = 1.0 + 1.0 / math.sqrt(2.0)
 
@@ -52,6 +53,14 @@ def lu_factor(a):
     return a, piv
 
 
+def inverse(a):
+    """The inverse of a list-of-lists matrix (LU with partial pivoting)."""
+    n = len(a)
+    lu, piv = lu_factor([list(row) for row in a])
+    columns = [lu_solve(lu, piv, [1.0 if i == j else 0.0 for i in range(n)]) for j in range(n)]
+    return [[columns[j][i] for j in range(n)] for i in range(n)]
+
+
 def lu_solve(lu, piv, b):
     n = len(lu)
     x = [b[p] for p in piv]
@@ -73,7 +82,7 @@ def lu_solve(lu, piv, b):
 class Ros2:
     """ROS2 on ``f(u) -> du/dt`` in scaled states ``u`` (lists of floats)."""
 
-    def __init__(self, f, refresh_distance: float = 0.02, max_age: int = 50,
+    def __init__(self, f, refresh_distance: float = 0.02, max_age: int = 1000,
                  tolerance: float = 5e-3, max_depth: int = 8, acceptable=None):
         self.f = f
         self.refresh_distance = refresh_distance
@@ -85,7 +94,7 @@ class Ros2:
         self.reset()
 
     def reset(self):
-        self._lu = None
+        self._inv = None
         self._jac = None
         self._key = None
         self._u_j = None
@@ -97,18 +106,17 @@ class Ros2:
 
     def get_state(self):
         """The kept iteration matrix and where it was formed (JSON-ready lists), or None."""
-        if self._lu is None or self._jac is None:
+        if self._inv is None or self._jac is None:
             return None
-        lu, piv = self._lu
-        return [[list(row) for row in lu], list(piv), list(self._key), list(self._u_j), self._h,
+        return [[list(row) for row in self._inv], list(self._key), list(self._u_j), self._h,
                 self._age, [list(row) for row in self._jac]]
 
     def set_state(self, state):
         if state is None:
             self.reset()
             return
-        lu, piv, key, u_j, h, age, jac = state
-        self._lu = ([list(row) for row in lu], list(piv))
+        inv, key, u_j, h, age, jac = state
+        self._inv = [list(row) for row in inv]
         self._jac = [list(row) for row in jac]
         self._key, self._u_j, self._h, self._age = list(key), list(u_j), h, age
 
@@ -153,12 +161,13 @@ class Ros2:
             jac = self._jac
             n = len(u)
             m = [[(1.0 if i == j else 0.0) - gh * jac[i][j] for j in range(n)] for i in range(n)]
-            self._lu = lu_factor(m)
+            self._inv = inverse(m)    # kept: a solve is then n dot products in C
             self._h = h
         self._age += 1
-        lu, piv = self._lu
-        k1 = lu_solve(lu, piv, f0)
+        inv = self._inv
+        k1 = [sum(map(mul, row, f0)) for row in inv]
         f1 = self.f([a + h * b for a, b in zip(u, k1)])
-        k2 = lu_solve(lu, piv, [a - 2.0 * b for a, b in zip(f1, k1)])
+        r = [a - 2.0 * b for a, b in zip(f1, k1)]
+        k2 = [sum(map(mul, row, r)) for row in inv]
         error = 0.5 * h * max(abs(b + c) for b, c in zip(k1, k2))   # |y2 - (y + h k1)|
         return [a + 0.5 * h * (3.0 * b + c) for a, b, c in zip(u, k1, k2)], error
