@@ -19,7 +19,7 @@ from .system import fill_in_order, system_properties
 from .tanks import FuelData, Tank, default_specific_force
 
 
-def height_volume(tank: Tank, pitches, points: int = 21):
+def height_volume(tank: Tank, pitches, points: int = 41):
     """Fuel height above the tank's lowest point (along the specific force) against the
     volume, one curve per pitch angle (rad): {pitch: (volumes, heights)}."""
     curves = {}
@@ -73,7 +73,7 @@ def schedule(model: FuelModel, zero_fuel: MassProperties, points: int = 15,
     rows = []
     grid = np.linspace(*pitch_range, samples)
     step = grid[1] - grid[0]
-    for fuel_mass in np.linspace(model.capacity, 0.0, points):
+    for fuel_mass in _schedule_masses(model, points):
         def cg_x(theta, fuel_mass=fuel_mass):
             fuel = model.fuel(fuel_mass, theta)
             return add(zero_fuel, fuel).x if fuel.mass > 0.0 else zero_fuel.x
@@ -93,11 +93,25 @@ def schedule(model: FuelModel, zero_fuel: MassProperties, points: int = 15,
     return rows
 
 
-def wet_parts(model: FuelModel, total: float, pitch: float):
-    """For the 3-D view: per tank (tank, wet (vertices, faces) or None, fuel CG)."""
+def _schedule_masses(model: FuelModel, points: int) -> list[float]:
+    """Evenly spaced fuel masses from full to empty plus the stage boundaries (where a
+    stage runs dry the schedule has a corner)."""
+    boundaries, total = [], 0.0
+    for stage in reversed(model.data.stages()):
+        total += sum(model.rho * model.data.tanks[n].capacity for n in stage)
+        boundaries.append(total)
+    masses = set(np.linspace(model.capacity, 0.0, points).tolist()) | set(boundaries[:-1])
+    return sorted(masses, reverse=True)
+
+
+def wet_parts(model: FuelModel, fill: float, pitch: float):
+    """For the 3-D view (Figures 6.14-6.15): every tank ``fill`` full (fraction of its
+    volume) at ``pitch``: per tank (tank, wet part (vertices, faces) or None, fuel)."""
     up = up_direction(default_specific_force(pitch))
+    masses = [fill * model.rho * t.capacity for t in model.tanks]
+    parts = TankMassModel(model.tanks).properties(masses, model.rho, tuple(float(v) for v in up))
     result = []
-    for tank, mass, mp in zip(model.tanks, model.masses(total), model.parts(total, pitch)):
+    for tank, mass, mp in zip(model.tanks, masses, parts):
         volume = mass / model.rho
         wet = None
         if volume > 0.0:

@@ -28,7 +28,7 @@ def register(subparsers) -> None:
         if name == "schedule":
             command.add_argument("--points", type=int, default=15)
         if name == "view":
-            command.add_argument("--fill", type=float, default=0.5, help="fraction of capacity")
+            command.add_argument("--fill", type=float, default=0.5, help="fraction of each tank's volume")
             command.add_argument("--pitch", type=float, default=0.0, help="deg")
 
 
@@ -70,11 +70,15 @@ def _view(args) -> int:
     from .analysis import FuelModel, wet_parts
     from .plots import tanks_figure
     model = FuelModel(_data())
-    parts = wet_parts(model, args.fill * model.capacity, math.radians(args.pitch))
+    parts = wet_parts(model, args.fill, math.radians(args.pitch))
     for tank, _, mp in parts:
         print(f"  {tank.name:4s} {mp.mass:9.1f} kg  CG ({mp.x:7.3f}, {mp.y:7.3f}, {mp.z:7.3f}) m")
+    from ..common.mass_properties import combine
+    total = combine([mp for _, _, mp in parts if mp.mass > 0.0]) if args.fill > 0 else None
+    if total is not None:
+        print(f"  all  {total.mass:9.1f} kg  CG ({total.x:7.3f}, {total.y:7.3f}, {total.z:7.3f}) m")
     path = args.out / f"fuel_view_{args.fill:.2f}_{args.pitch:.0f}deg.png"
-    print(tanks_figure(parts, path, f"fill {100 * args.fill:.0f} %, pitch {args.pitch:.0f} deg"))
+    print(tanks_figure(parts, path, f"every tank {100 * args.fill:.0f} % full, pitch {args.pitch:.0f} deg"))
     return 0
 
 

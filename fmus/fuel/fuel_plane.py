@@ -190,10 +190,10 @@ def fuel_mass_properties(poly: Polyhedron, up, volume: float, density: float,
     the fuel height along ``up``. An empty tank gives zero mass at the tank's lowest point."""
     up = np.asarray(up, float)
     height = height_of_volume(poly, up, volume, capacity)
-    if volume <= 0.0:
+    v, first, second = wet_moments(poly, up, height) if volume > 0.0 else (0.0, None, None)
+    if not v > 0.0:   # empty, or a rounding residue too small to cut: a point at the bottom
         low = poly.vertices[int(np.argmin(poly.vertices @ up))]
-        return MassProperties(0.0, *map(float, low)), height
-    v, first, second = wet_moments(poly, up, height)
+        return MassProperties(density * max(volume, 0.0), *map(float, low)), height
     # the wet volume equals the requested one to rounding; the mass is exactly rho * volume
     return from_moments(density * volume, first / v, second * (density * volume / v)), height
 

@@ -60,6 +60,7 @@ def tanks_figure(parts, path: Path, title: str) -> Path:
     axes.set_xlim(-12, 9)
     axes.set_ylim(-17, 17)
     axes.set_zlim(3, -3)   # z down
+    axes.set_box_aspect((21, 34, 12))   # z drawn twice its scale
     axes.set_xlabel("x (m)")
     axes.set_ylabel("y (m)")
     axes.set_zlabel("z (m, down)")

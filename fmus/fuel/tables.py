@@ -63,8 +63,9 @@ def stencil(x: float, n: int) -> tuple[int, tuple[float, float, float, float]]:
     nodes used and their weights (the stencil shifts inward at the ends)."""
     i = min(max(int(x) - 1, 0), n - 4)
     t = x - i - 1.0                       # the nodes sit at t = -1, 0, 1, 2
-    return i, (-t * (t - 1.0) * (t - 2.0) / 6.0, (t + 1.0) * (t - 1.0) * (t - 2.0) / 2.0,
-               -(t + 1.0) * t * (t - 2.0) / 2.0, (t + 1.0) * t * (t - 1.0) / 6.0)
+    a, b, c = t + 1.0, t - 1.0, t - 2.0
+    tb = t * b
+    return i, (-tb * c / 6.0, a * b * c / 2.0, -a * t * c / 2.0, a * tb / 6.0)
 
 
 def direction_angles(up) -> tuple[float, float]:
@@ -128,7 +129,7 @@ def _tables_by_symmetry(tanks: list[Tank], grid: Grid) -> list[np.ndarray]:
 
 
 def _key(tanks: list[Tank], grid: Grid) -> str:
-    digest = hashlib.sha256(repr(grid).encode())
+    digest = hashlib.sha256(repr(grid).encode() + b"float32")
     for tank in tanks:
         digest.update(tank.name.encode())
         digest.update(np.ascontiguousarray(np.round(tank.shape.planes, 12)).tobytes())
@@ -143,7 +144,8 @@ def cached_tables(tanks: list[Tank], grid: Grid = Grid(), build: bool = True) ->
         return np.load(path)
     if not build:
         return None
-    tables = np.stack(_tables_by_symmetry(tanks, grid))
+    # float32: 7 significant digits, a few micrometres on a CG 20 m from the datum
+    tables = np.stack(_tables_by_symmetry(tanks, grid)).astype(np.float32)
     CACHE.mkdir(exist_ok=True)
     for old in CACHE.glob("fuel_tables_*.npy"):
         old.unlink()
@@ -177,6 +179,8 @@ class TableModel:
         self._weights = np.zeros(16)
         self._rows = {}
         self._seen = set()
+        #: every 4 x 4 x 4 block of nodes as a view: [tank, i, j, k] -> (9, 4, 4, 4)
+        self._windows = np.lib.stride_tricks.sliding_window_view(tables, (4, 4, 4), axis=(1, 2, 3))
 
     def covers(self, theta: float, phi: float) -> bool:
         return self._theta0 <= theta <= self._theta1 and self._phi0 <= phi <= self._phi1
@@ -214,15 +218,18 @@ class TableModel:
         return (np.multiply.outer(self._weights, (w0, w1, w2, w3)).ravel() @ block).tolist()
 
     def tanks(self, indices: list[int], fills: list[float]) -> list[list[float]]:
-        """:meth:`tank` for several tanks at once (one gather and one product), as after
-        a change of direction."""
+        """:meth:`tank` for several tanks at once (one gather of their 4 x 4 x 4 blocks
+        and one product), as after a change of direction."""
         if len(indices) == 1 or any(i in self._rows or i in self._seen for i in indices):
             return [self.tank(i, f) for i, f in zip(indices, fills)]
-        stencils = [stencil(coordinate_of(f) * self._nf, self._nf + 1) for f in fills]
         self._seen.update(indices)
+        starts, weights = [], []
+        nf = self._nf
+        for fill in fills:
+            k, w = stencil(coordinate_of(fill) * nf, nf + 1)
+            starts.append(k)
+            weights.append(w)
         i, j = self._corner
-        fill_index = np.array([k for k, _ in stencils])[:, None] + np.arange(4)
-        rows = np.arange(len(indices))[:, None]
-        block = self.tables[indices, i:i + 4, j:j + 4][rows, :, :, fill_index]  # (n, 4f, 4, 4, 9)
-        weights = np.array([w for _, w in stencils])
-        return np.einsum("nc,ab,ncabq->nq", weights, self._weights.reshape(4, 4), block).tolist()
+        blocks = self._windows[indices, i, j, starts]               # (n, 9, 4, 4, 4)
+        w = (self._weights[None, :, None] * np.array(weights)[:, None, :]).reshape(-1, 64, 1)
+        return (blocks.reshape(-1, 9, 64) @ w)[:, :, 0].tolist()

@@ -168,3 +168,17 @@ def test_precomputed_outputs_against_the_exact_ones(built, pitch, roll):
     assert np.linalg.norm(np.subtract(table[1:4], exact[1:4])) < 1e-3
     scale = max(exact[4:7])
     assert np.max(np.abs(np.subtract(table[4:], exact[4:]))) < 0.005 * scale
+
+
+def test_consistency_specific_force_starts_at_the_airframes_default_trim(built):
+    # consistency (not validation): the FuelSystem's accel start values are the specific
+    # force the Airframe outputs trimmed at the default condition with the default fuel;
+    # default_pitch in the data is that trim's pitch to 1e-6 rad (g x 1e-6 = 1e-5 m/s2)
+    airframe = new_instance(built("Airframe"), "af")
+    airframe.initialize()
+    trimmed = airframe.get("accel_x", "accel_y", "accel_z")
+    airframe.free()
+    fuel = new_instance(built("FuelSystem"), "fuel")
+    starts = [float(fuel.variables[n].start) for n in ("accel_x", "accel_y", "accel_z")]
+    fuel.free()
+    assert starts == pytest.approx(trimmed, abs=1e-5)
