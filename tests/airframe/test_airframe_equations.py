@@ -45,7 +45,7 @@ def test_quaternion_and_euler_angles_round_trip():
         assert euler_from_quaternion(*quaternion_from_euler(*angles)) == pytest.approx(angles)
 
 
-def test_quaternion_attitude_turns_at_the_trimmed_turn_rate():
+def test_consistency_quaternion_attitude_turns_at_the_trimmed_turn_rate():
     """In a steady coordinated turn the Euler angles hold and the heading grows at Omega."""
     model = default_model()
     solution = trim(model, 6, CRUISE_ALTITUDE, CRUISE_SPEED, bank=math.radians(30.0))
@@ -60,7 +60,7 @@ def test_quaternion_attitude_turns_at_the_trimmed_turn_rate():
     assert norm == pytest.approx(1.0, abs=1e-15)
 
 
-def test_4dof_and_6dof_fly_the_same_elevator_response_wings_level():
+def test_consistency_4dof_and_6dof_fly_the_same_elevator_response_wings_level():
     """The same planar rigid-body physics: trajectories agree to integration accuracy."""
     four, six = default_model(), default_model()
     s4 = trim(four, 4, CRUISE_ALTITUDE, CRUISE_SPEED).state

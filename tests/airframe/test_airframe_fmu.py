@@ -46,7 +46,7 @@ def fly(instance, seconds, record=(), inputs=None, start=0.0):
 
 
 @DOF
-def test_a_trimmed_run_of_300_s_holds_altitude_within_1_m_and_speed_within_0_1_m_s(built, dof):
+def test_consistency_a_trimmed_run_of_300_s_holds_altitude_within_1_m_and_speed_within_0_1_m_s(built, dof):
     instance = started(built, dof)
     trim_thrust, = instance.get("trim_thrust")
     instance.set(thrust_1=0.5 * trim_thrust, thrust_2=0.5 * trim_thrust)
@@ -59,7 +59,7 @@ def test_a_trimmed_run_of_300_s_holds_altitude_within_1_m_and_speed_within_0_1_m
 
 
 @DOF
-def test_a_trimmed_coordinated_turn_stays_steady_for_300_s(built, dof):
+def test_consistency_a_trimmed_coordinated_turn_stays_steady_for_300_s(built, dof):
     bank = math.radians(25.0)
     instance = started(built, dof, initial_bank_angle=bank)
     trim_thrust, = instance.get("trim_thrust")
@@ -85,7 +85,7 @@ def test_a_trimmed_coordinated_turn_stays_steady_for_300_s(built, dof):
     assert history[-1, 3] == pytest.approx(math.cos(alpha) / math.cos(mu), rel=1e-4)
 
 
-def test_input_start_values_are_the_trim_at_the_default_condition(built):
+def test_consistency_input_start_values_are_the_trim_at_the_default_condition(built):
     instance = started(built, 6)
     thrust_1, thrust_2, trim_thrust = instance.get("thrust_1", "thrust_2", "trim_thrust")
     mass, cg_x = instance.get("total_mass", "cg_x")

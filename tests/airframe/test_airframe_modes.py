@@ -22,7 +22,7 @@ def modes_of(dof, altitude=CRUISE_ALTITUDE, speed=CRUISE_SPEED):
 
 
 @pytest.mark.parametrize("altitude, speed", [(CRUISE_ALTITUDE, CRUISE_SPEED), (3000.0, 140.0)])
-def test_4dof_and_6dof_agree_on_the_longitudinal_modes_wings_level(altitude, speed):
+def test_consistency_4dof_and_6dof_agree_on_the_longitudinal_modes_wings_level(altitude, speed):
     _, _, four = modes_of(4, altitude, speed)
     _, _, six = modes_of(6, altitude, speed)
     for name in ("short period", "phugoid", "height"):

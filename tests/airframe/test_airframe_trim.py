@@ -31,7 +31,7 @@ def _wind_bank(quaternion, alpha):
 
 @pytest.mark.parametrize("dof", [4, 6])
 @pytest.mark.parametrize("altitude, speed, gamma, bank", CONDITIONS)
-def test_trim_residuals_are_below_1e_9_of_the_weight(dof, altitude, speed, gamma, bank):
+def test_consistency_trim_residuals_are_below_1e_9_of_the_weight(dof, altitude, speed, gamma, bank):
     model = default_model()
     solution = trim(model, dof, altitude, speed, gamma, bank)
     assert solution.residual < 1e-9
@@ -76,7 +76,7 @@ def test_climb_needs_the_weight_component_as_extra_thrust():
     assert climb.thrust - level.thrust == pytest.approx(weight * math.sin(0.05), rel=0.01)
 
 
-def test_4dof_and_6dof_trims_agree_wings_level():
+def test_consistency_4dof_and_6dof_trims_agree_wings_level():
     model = default_model()
     four = trim(model, 4, CRUISE_ALTITUDE, CRUISE_SPEED, gamma=0.02)
     six = trim(model, 6, CRUISE_ALTITUDE, CRUISE_SPEED, gamma=0.02)
