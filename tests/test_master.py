@@ -76,6 +76,11 @@ def test_iterative_coupling_converges_by_fixed_point_and_by_newton(built):
     # or relaxation, it takes more (fixed point at 0.9: about 9 per step)
     assert newton_report["iterations"] == 2 * 200
     assert relaxed_report["iterations"] > 4 * 200
+    # plain fixed-point iteration starts from the end-of-step inputs extrapolated from the
+    # last two steps, an O(H^2) error (measured: 1177 iterations, 5.9 per step); from the
+    # held inputs, an O(H) error, it needs more
+    _, plain_report = run_error(built, 0.01, algorithm="iterative")
+    assert plain_report["iterations"] <= 1200
 
 
 def test_pi_controller_and_rejection_factor_by_hand():
