@@ -145,7 +145,8 @@ def symmetry(structure: Structure, shape: np.ndarray, couplings=None) -> float:
     dot = norm = 0.0
     for k, (origin, _) in enumerate(poses):
         image = origin * np.array([1.0, -1.0, 1.0])
-        partner = min(range(len(poses)), key=lambda j: np.linalg.norm(poses[j][0] - image))
+        partner = k if abs(origin[1]) <= 1e-6 * scale else min(   # on the centreline: itself
+            range(len(poses)), key=lambda j: np.linalg.norm(poses[j][0] - image))
         if np.linalg.norm(poses[partner][0] - image) > 1e-6 * scale:
             continue
         dot += float(fields[k] @ (mirror * fields[partner]))
