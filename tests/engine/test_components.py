@@ -20,6 +20,10 @@ def test_stagnation_ratios_at_mach_0_78_match_the_closed_forms_5_38_and_5_40():
     assert stagnation.temperature_ratio(0.78, 1.4) == pytest.approx(1.121680, rel=1e-7)
     assert stagnation.pressure_ratio(0.78, 1.4) == pytest.approx(1.494657, rel=1e-6)
     assert stagnation.mach_from_pressure_ratio(1.494657, 1.4) == pytest.approx(0.78, rel=1e-6)
+    assert stagnation.mach_from_pressure_ratio(1.0, 1.4) == 0.0
+    assert stagnation.mach_from_pressure_ratio(0.9, 1.4) == 0.0
+    # 5.48: Q = W sqrt(T0)/P0 = 100 * 20 / 4e5
+    assert stagnation.flow_function(100.0, 400.0, 4.0e5) == pytest.approx(5.0e-3, rel=1e-15)
 
 
 def test_critical_pressure_ratio_5_72_is_1_893_for_air_and_1_852_for_gamma_4_3():
@@ -95,6 +99,9 @@ def test_turbine_expansion_5_67_to_5_70_and_the_work_inverse():
 def test_combustor_energy_balance_5_92_and_the_cold_hot_loss_split_5_66():
     e_f = combustor.fuel_energy(0.997, 43.0e6)
     assert e_f == pytest.approx(0.997 * 43.0e6, rel=1e-2)    # the formation term is < 1 percent
+    # e_f is what the gas module's balance adds per kg of fuel, whatever the inlet state
+    h_out = gas.combustor_exit_enthalpy(5.0e5, 0.0, 0.02, 0.997, 43.0e6)
+    assert h_out == pytest.approx((5.0e5 + 0.02 * e_f) / 1.02, rel=1e-12)
     far = combustor.fuel_air_ratio(700.0, 1450.0, e_f)
     # hand: (1 + f) h(1450, f) = h(700, 0) + f e_f
     lhs = (1 + far) * gas.enthalpy(1450.0, far)
@@ -120,6 +127,8 @@ def test_nozzle_choked_gross_thrust_5_73_to_5_77_by_hand():
     assert flow == pytest.approx(w, rel=1e-12)
     assert thrust == pytest.approx(w * v + a * (p1 - pa), rel=1e-12)
     assert nozzle.area(w, p0, t0, pa, g, r) == pytest.approx(a, rel=1e-12)
+    with pytest.raises(ValueError, match="no flow"):
+        nozzle.area(w, pa, t0, pa, g, r)
 
 
 def test_nozzle_unchoked_has_no_pressure_thrust_and_expands_to_ambient():
@@ -141,7 +150,9 @@ def test_shaft_and_control_volume_rates_5_78_to_5_87():
     assert shaft.speed_rate(1.0, 1.0, 1.0, 1.0, 1.0, 0.0) == 0.0
     assert shaft.speed_rate(0.0, 1.0, 1.0, 1.0, 1.0, 0.0) == pytest.approx(-1.0 / shaft.MIN_SPEED)
     assert plenum.mass_flow_rate(0.2, 2.0e5, 1.5e5) == pytest.approx(1.0e4)
-    assert plenum.pressure_rate(1.0e6, 10.0, 9.0) == pytest.approx(1.0e6)
+    assert plenum.pressure_rate(2.0e5, 10.0, 6.0) == pytest.approx(8.0e5)
+    # 5.87 with a mass surplus: (T/P) (dP/dt - K_P dm) = 1e-3 (1e5 - 1e4 * 4) = 60 K/s
+    assert plenum.temperature_rate(1000.0, 1.0e6, 1.0e5, 1.0e4, 6.0, 2.0) == pytest.approx(60.0)
     assert plenum.energy_pressure_rate(4.0, 3.0e6, 1.0e6) == pytest.approx(8.0e6)
     # 5.87: at constant mass the temperature follows the pressure: dT/T = dP/P
     assert plenum.temperature_rate(1000.0, 1.0e6, 1.0e5, 5.0, 2.0, 2.0) == pytest.approx(100.0)
