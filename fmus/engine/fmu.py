@@ -20,6 +20,7 @@ import tomllib
 
 from ..common import isa
 from ..toolkit import Input, Output, Parameter, PortTable, StepError, UnitSlave
+from . import gas
 from .dynamics import EngineSystem
 from .fuel_control import FuelControl, control_problems
 from .specification import DATA_DIR, EngineDesignError, load_specification
@@ -119,7 +120,8 @@ class _EngineSlave(UnitSlave):
     role = "Engine"
     bundle_data = ("data/turbojet.toml", "data/turbofan.toml", "data/engine_maps",
                    "data/gas_species.toml")
-    state_attributes = ("_u", "_lit", "_throttle_warned", "_solver_state", "_jacobian_inputs")
+    state_attributes = ("_u", "_lit", "_throttle_warned", "_dissociation_warned", "_solver_state",
+                        "_jacobian_inputs")
     default_experiment_times = (0.0, 30.0, 0.02)
     engine_class = Turbojet
     spec_file = "turbojet.toml"
@@ -150,6 +152,7 @@ class _EngineSlave(UnitSlave):
     def setup(self):
         self._build()
         self._throttle_warned = False
+        self._dissociation_warned = False
         self._apply_inputs()
         try:
             self._system.trim()
@@ -221,6 +224,20 @@ class _EngineSlave(UnitSlave):
         self.tsfc = self.fuel_flow / self.net_thrust if self.net_thrust > 1.0 else 0.0
         self.flameout = 0.0 if self._system.lit else 1.0
         self.spool_speed_demand = self._system.demand
+        self._check_dissociation()
+
+    def _check_dissociation(self):
+        """Warn once when the turbine inlet lies beyond Pelton's boundary (Eq. 5.124)."""
+        if self._dissociation_warned:
+            return
+        engine = self._system.engine
+        y = self._system.state
+        temperature, pressure = y[engine.turbine_inlet_index], y[engine.delivery_pressure_index]
+        if gas.dissociation_warning(temperature, pressure):
+            self._dissociation_warned = True
+            self.warn(f"turbine inlet {temperature:.0f} K at {pressure / 1e5:.2f} bar is beyond "
+                      f"Pelton's boundary (Eq. 5.124, {gas.dissociation_boundary(pressure):.0f} K): "
+                      "dissociation, which the gas model neglects, matters there (warned once)")
 
 
 def _names(spec_file):

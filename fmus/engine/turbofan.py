@@ -40,6 +40,9 @@ STATE_UNITS = ("1", "1", "kg/s", "kg/s", "Pa", "Pa", "Pa", "Pa", "Pa", "K")
 
 _polytropic = gas.polytropic_temperature
 _enthalpy = gas.enthalpy
+_gamma = gas.gamma
+_gas_constant = gas.gas_constant
+_nozzle = nozzle.flow_and_thrust
 _sqrt = math.sqrt
 
 
@@ -86,6 +89,7 @@ class Turbofan:
     speed_index = 0               #: the governed spool (NL)
     hp_speed_index = 1
     delivery_pressure_index = 6   #: fuel ratio units Wf / P03
+    turbine_inlet_index = 9     #: the state holding the turbine inlet temperature
     turbine_inlet_station = "4"
     time_scales = (1.0, 1.0) + (1e-3,) * 8
     lower_bounds = (0.01, 0.01, 1e-3, 1e-3, 0.02, 0.02, 0.02, 0.02, 0.02, 0.15)
@@ -231,8 +235,8 @@ class Turbofan:
         # bypass duct and nozzle -> W22'
         q21 = w21 * _sqrt(t021) / p021
         p022 = p021 * (1.0 - self.f212 * q21 * q21)
-        w22, gross_b = nozzle.flow_and_thrust(self.bypass_area, p022, t021, p_amb,
-                                              gas.gamma(t021, 0.0), r_air)
+        w22, gross_b = _nozzle(self.bypass_area, p022, t021, p_amb,
+                                              _gamma(t021, 0.0), r_air)
         # HP compressor: flow W2' from its pressure ratio on the modified map
         sq02 = _sqrt(t02)
         x, eta_c = self.compressor_map.flow(nh * _sqrt(self._t02d / t02), p03 / p02)
@@ -263,14 +267,14 @@ class Turbofan:
         h06 = _enthalpy(t06, far)
         j_lt = w5 * (h05 - h06)
         # core duct and nozzle -> W7'
-        r = gas.gas_constant(far)
+        r = _gas_constant(far)
         q6 = w5 * _sqrt(t06) / p06
         p07 = p06 * (1.0 - self.f67 * q6 * q6)
-        w7, gross_c = nozzle.flow_and_thrust(self.core_area, p07, t06, p_amb, gas.gamma(t06, far), r)
+        w7, gross_c = _nozzle(self.core_area, p07, t06, p_amb, _gamma(t06, far), r)
         # dynamics
         energy_in = w2c * h03 + wf * self._fuel_energy
         energy_out = w4 * h04
-        d_p03 = (gas.gamma(t04, far) - 1.0) / self._v3 * (energy_in - energy_out)
+        d_p03 = (_gamma(t04, far) - 1.0) / self._v3 * (energy_in - energy_out)
         mass_in = w2c + wf
         eta_m = self._eta_m
         rates = [(eta_m * j_lt - j_lc) / (self._inertia_l * (nl if nl > MIN_SPEED else MIN_SPEED)),

@@ -39,6 +39,9 @@ STATE_UNITS = ("1", "kg/s", "Pa", "Pa", "K")
 
 _polytropic = gas.polytropic_temperature
 _enthalpy = gas.enthalpy
+_gamma = gas.gamma
+_gas_constant = gas.gas_constant
+_nozzle = nozzle.flow_and_thrust
 _sqrt = math.sqrt
 
 
@@ -71,6 +74,7 @@ class Turbojet:
     hp_speed_index = 0           #: the spool whose speed the fuel schedules follow
     delivery_pressure_index = 2   #: the pressure of the fuel ratio units Wf / P02
     #: rough time constants (s) normalising the rates in steady-state solves
+    turbine_inlet_index = 4     #: the state holding the turbine inlet temperature
     turbine_inlet_station = "3"
     time_scales = (1.0, 1e-3, 1e-3, 1e-3, 1e-3)
     #: lowest scaled states the integrator evaluates (a starved engine running down)
@@ -202,13 +206,13 @@ class Turbojet:
         # jetpipe (5.102) and nozzle (5.71-5.77) -> W5'
         q4 = w3 * _sqrt(t04) / p04
         p05 = p04 * (1.0 - self.f45 * q4 * q4)
-        r = gas.gas_constant(far)
-        w5, gross = nozzle.flow_and_thrust(self.nozzle_area, p05, t04, inlet.ambient_pressure,
-                                           gas.gamma(t04, far), r)
+        r = _gas_constant(far)
+        w5, gross = _nozzle(self.nozzle_area, p05, t04, inlet.ambient_pressure,
+                                           _gamma(t04, far), r)
         # dynamics (5.103-5.107)
         energy_in = w2 * h02 + wf * self._fuel_energy
         energy_out = w3 * h03
-        d_p02 = (gas.gamma(t03, far) - 1.0) / self._v23 * (energy_in - energy_out)
+        d_p02 = (_gamma(t03, far) - 1.0) / self._v23 * (energy_in - energy_out)
         mass_in = w2 + wf
         rates = [(self._eta_m * j34 - j12) / (self._inertia_term * (n if n > MIN_SPEED else MIN_SPEED)),
                  self._k_w * (p01 * pr_map - p02),

@@ -146,3 +146,22 @@ def test_a_restored_state_continues_identically(built, name):
     second = instance.get("net_thrust", "shaft_speed")
     instance.free()
     assert first == second
+
+
+@ENGINES
+def test_a_turbine_inlet_beyond_pelton_s_boundary_warns_once(built, name):
+    # a hot design: 2100 K at the turbine inlet, above 1667 + 101 log10(P/bar) for P < 35 bar
+    instance = started(built, name, turbine_inlet_temperature=2100.0, throttle=1.0,
+                       ambient_pressure=101325.0, ambient_temperature=320.0, mach=0.0)
+    steps(instance, 20)
+    instance.free()
+    found = [w for w in warnings(instance) if "Pelton" in w]
+    assert len(found) == 1, warnings(instance)
+
+
+@ENGINES
+def test_the_default_design_at_cruise_does_not_warn_of_dissociation(built, name):
+    instance = started(built, name)
+    steps(instance, 20, throttle=1.0)
+    instance.free()
+    assert not [w for w in warnings(instance) if "Pelton" in w]
