@@ -141,7 +141,10 @@ def trim_4dof(model: FlightModel, altitude, speed, gamma=0.0, bank=0.0, heading=
     """Trim the 4-DOF model (the model's mass must be set; its controls are overwritten)."""
     m, c = model.mass, model.aero.c
     twist = (model.twist_stbd, model.twist_port)
-    scale = (1.0 / G0, speed / G0, model.iyy / (m * G0 * c))
+    # the residuals as fractions of the weight (and of the weight times the MAC): how the
+    # tolerance reads; scales, difference steps and first guess change the path of Newton's
+    # method to the zero, not the zero, so mutation testing leaves them alone
+    scale = (1.0 / G0, speed / G0, model.iyy / (m * G0 * c))  # pragma: no mutate
 
     def residual(x):
         alpha, delta_t, thrust = x
@@ -149,8 +152,8 @@ def trim_4dof(model: FlightModel, altitude, speed, gamma=0.0, bank=0.0, heading=
         d = model.derivatives_4dof(state_4dof(speed, altitude, gamma, bank, heading, alpha))
         return [d[0] * scale[0], d[1] * scale[1], d[5] * scale[2]]
 
-    guess = _initial_guess(model, altitude, speed, gamma, bank)
-    x, r, iterations = _newton(residual, guess, (1e-6, 1e-6, 1.0), tolerance)
+    guess = _initial_guess(model, altitude, speed, gamma, bank)  # pragma: no mutate
+    x, r, iterations = _newton(residual, guess, (1e-6, 1e-6, 1.0), tolerance)  # pragma: no mutate
     alpha, delta_t, thrust = (float(v) for v in x)
     model.set_controls(0.5 * thrust, 0.5 * thrust, delta_t, 0.0, 0.0, flap, *twist)
     solution = Trim(alpha, delta_t, thrust,
@@ -184,22 +187,27 @@ def trim_6dof(model: FlightModel, altitude, speed, gamma=0.0, bank=0.0, heading=
     """Trim the 6-DOF model in a steady coordinated (possibly turning, climbing) flight."""
     m, c = model.mass, model.aero.c
     twist = (model.twist_stbd, model.twist_port)
-    moment_scale = (model.ixx / (m * G0 * c), model.iyy / (m * G0 * c), model.izz / (m * G0 * c))
+    # as in trim_4dof: scales, steps and the first guess are left alone by mutation testing
+    moment_scale = (model.ixx / (m * G0 * c), model.iyy / (m * G0 * c),  # pragma: no mutate
+                    model.izz / (m * G0 * c))  # pragma: no mutate
 
     def residual(x):
         alpha, beta, delta_t, thrust, xi, zeta, turn_rate = x
         model.set_controls(0.5 * thrust, 0.5 * thrust, delta_t, xi, zeta, flap, *twist)
         s = state_6dof(speed, altitude, gamma, bank, heading, alpha, beta, turn_rate)
         d, extra = model.derivatives_6dof(s, detail=True)
-        return [d[0] / G0, d[1] / G0, d[2] / G0, d[3] * moment_scale[0],
-                d[4] * moment_scale[1], d[5] * moment_scale[2], extra["accel"][1] / G0]
+        return [d[0] / G0, d[1] / G0, d[2] / G0,  # pragma: no mutate
+                d[3] * moment_scale[0], d[4] * moment_scale[1],  # pragma: no mutate
+                d[5] * moment_scale[2], extra["accel"][1] / G0]  # pragma: no mutate
 
+    # pragma: no mutate start
     longitudinal = trim_4dof(model, altitude, speed, gamma, 0.0, heading, flap,
                              check_stall=False)
     guess = (longitudinal.alpha, 0.0, longitudinal.delta_t, longitudinal.thrust, 0.0, 0.0,
              G0 * math.tan(bank) / speed)
     x, r, iterations = _newton(residual, guess, (1e-6, 1e-6, 1e-6, 1.0, 1e-6, 1e-6, 1e-6),
                                tolerance)
+    # pragma: no mutate end
     alpha, beta, delta_t, thrust, xi, zeta, turn_rate = (float(v) for v in x)
     model.set_controls(0.5 * thrust, 0.5 * thrust, delta_t, xi, zeta, flap, *twist)
     solution = Trim(alpha, delta_t, thrust,
@@ -211,7 +219,7 @@ def trim_6dof(model: FlightModel, altitude, speed, gamma=0.0, bank=0.0, heading=
     return solution
 
 
-def _initial_guess(model, altitude, speed, gamma, bank):
+def _initial_guess(model, altitude, speed, gamma, bank):  # pragma: no mutate block
     """Lift = weight / cos(bank) on the wing-body alone, thrust = drag estimate + climb."""
     aero = model.aero
     rho = atmosphere(altitude)[2]

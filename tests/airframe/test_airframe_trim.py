@@ -83,3 +83,25 @@ def test_consistency_4dof_and_6dof_trims_agree_wings_level():
     assert (six.alpha, six.delta_t, six.thrust) == pytest.approx(
         (four.alpha, four.delta_t, four.thrust), rel=1e-9)
     assert six.beta == six.aileron == six.rudder == pytest.approx(0.0, abs=1e-12)
+
+
+@pytest.mark.parametrize("dof", [4, 6])
+def test_trim_with_flap_and_elastic_twist_keeps_both_and_balances_by_hand(dof):
+    from fmus.common.isa import atmosphere
+    model = default_model()
+    model.twist_stbd = model.twist_port = 0.01     # the structure's twist, kept by trim
+    solution = trim(model, dof, 3000.0, 150.0, flap=0.1)
+    assert (model.flap, model.twist_stbd, model.twist_port) == (0.1, 0.01, 0.01)
+    # level flight by hand with the flap and twist lift: L + T sin(alpha) = W
+    _, _, rho, sound = atmosphere(3000.0)
+    lift = model.aero.forces(solution.alpha, solution.beta, 150.0, 0.5 * rho * 150.0 ** 2,
+                             150.0 / sound, 0, 0, 0, 0)[0]
+    assert lift + solution.thrust * math.sin(solution.alpha) == pytest.approx(model.mass * G0,
+                                                                             rel=1e-9)
+    # the flap's C_L,F delta_F = 0.12 and the twist's a_WB k_twist theta = 0.02 (both times
+    # k_M) replace wing-body angle of attack: alpha falls by about (0.12 + 0.02) / a_WB
+    clean_model = default_model()
+    clean = trim(clean_model, dof, 3000.0, 150.0)
+    k = model.aero.compressibility(150.0 / sound)
+    assert clean.alpha - solution.alpha == pytest.approx(0.14 * k / model.aero.lift_slope(150.0 / sound),
+                                                         rel=0.15)
