@@ -329,6 +329,8 @@ class Master:
     def _propagate(self, time: float, phase: str) -> None:
         """Set connected inputs from outputs until they agree (algebraic loops iterate)."""
         components = list(self.components.values())
+        for c in components:   # every output once first: no input is gathered from a default 0
+            c.read_outputs(time)
         for iteration in range(max(self.options.max_iterations, 2) * 5):
             before = self.U.copy()
             for c in components:

@@ -156,6 +156,7 @@ class UnitSlave(Fmi2Slave):
 
     def enter_initialization_mode(self):
         self._phase = "initialization"
+        self._inputs_changed = True   # the first output read computes them from the start values
 
     def exit_initialization_mode(self):
         self._inputs_changed = False
@@ -245,6 +246,8 @@ class UnitSlave(Fmi2Slave):
     def _refresh(self):
         """Bring outputs up to date with the inputs set since they were computed."""
         self._inputs_changed = False
+        if self._phase == "initialization":
+            self._failure = None   # a provisional setup is retried with the inputs set since
         if self._failure is not None:
             return
         try:
