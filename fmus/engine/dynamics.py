@@ -15,7 +15,7 @@ from . import gas
 from .fuel_control import TRACKING_TIME, FuelControl
 from .inlet import InletConditions, inlet_conditions
 from .integration import Ros2
-from .steady import solve_speed, steady_state
+from .steady import SteadyStateError, solve_speed, steady_state
 
 
 class EngineSystem:
@@ -93,14 +93,24 @@ class EngineSystem:
         else:
             corrected = self.demand / math.sqrt(self.inlet.temperature / e.design_inlet.temperature)
             y, wf = steady_state(e, self.inlet, corrected)
-            if self.supply < 1.0:   # a limited supply: the steady state of the fuel it delivers
-                y, wf = self._steady_for_fuel(self.supply * wf, y, wf)
-                wf = wf / self.supply if self.supply > 0.0 else wf
+            integrator = wf / self.supply if self.supply > 0.0 else math.inf
+            high = self._schedule_high(y)
+            if self.supply * high < wf:   # the governor could not hold the speed: no steady start
+                raise SteadyStateError(
+                    f"fuel_supply {self.supply:.3g} at the start cannot feed the demanded speed "
+                    f"(at least {wf / high:.3g} is needed within the acceleration schedule): "
+                    "start with more fuel and reduce fuel_supply while running")
+            wf = integrator
         self.lit = True
         self.u = [a * i for a, i in zip(y + [wf], self._inv)]
         self._solver.reset()
         self._jacobian_inputs = None
         self._f_u = None
+
+    def _schedule_high(self, y):
+        """The acceleration schedule's fuel flow at state ``y``."""
+        return self.control.accel * self.control.steady_fuel(y[self._hp], y[self._kp],
+                                                            self.inlet.temperature)
 
     def _steady_for_fuel(self, fuel, y=None, wf=None):
         """The steady state burning ``fuel`` (by a secant on the governed speed)."""

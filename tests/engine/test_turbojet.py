@@ -241,3 +241,22 @@ def test_fuel_flow_mode_drives_the_fuel_flow_directly(engine):
     out = system.outputs()
     assert out[3] == pytest.approx(0.6, rel=1e-12)
     assert _run(system, 1.0)[-1][0] == pytest.approx(out[0], rel=1e-8)   # its steady state
+
+
+def test_a_start_with_a_limited_fuel_supply_is_steady_or_refused_clearly(engine):
+    system = EngineSystem(engine, PARAMS)
+    inlet = cruise_inlet()
+    system.set_inputs(inlet.ambient_pressure, inlet.ambient_temperature, 0.78, 0.8, 1.0)
+    system.trim()
+    full = system.outputs()
+    # 0.9 of the demand within the 1.3x acceleration schedule still feeds the speed: the
+    # governor asks for 1/0.9 of the fuel and the engine runs as with a full supply
+    system.set_inputs(inlet.ambient_pressure, inlet.ambient_temperature, 0.78, 0.8, 0.9)
+    system.trim()
+    limited = system.outputs()
+    assert limited[0] == pytest.approx(full[0], rel=1e-9) and limited[3] == pytest.approx(full[3], rel=1e-9)
+    assert _run(system, 2.0)[-1][0] == pytest.approx(full[0], rel=1e-8)
+    from fmus.engine.steady import SteadyStateError
+    system.set_inputs(inlet.ambient_pressure, inlet.ambient_temperature, 0.78, 0.8, 0.0)
+    with pytest.raises(SteadyStateError, match="fuel_supply 0 at the start"):
+        system.trim()
