@@ -188,3 +188,46 @@ def test_drag_rise_starts_at_the_wing_s_critical_mach():
         m_crit = AERO.critical_mach(cl)
         assert AERO.wave_drag(m_crit - 1e-9, cl) == 0.0
         assert AERO.wave_drag(m_crit + 0.02, cl) == pytest.approx(20 * 0.02 ** 4, rel=1e-9)
+
+
+def test_lateral_forces_and_moments_by_hand_with_rates_and_a_lateral_cg():
+    """1.5.4 wing terms, the fin as a component with its arms from the CG, the fuselage's
+    C_Y,beta and C_n,beta, and a lateral CG offset, all worked out here (Mach 0.78: k_M 1)."""
+    beta, p, r, xi, zeta, y_cg = 0.03, 0.02, -0.015, 0.05, 0.02, 0.2
+    lift, drag, side, rolling, _, yawing, loads = forces(beta=beta, p=p, r=r, xi=xi, zeta=zeta,
+                                                         y_cg=y_cg)
+    x_f, z_f = -18.33 - X_CG, -4.5 - 0.07          # fin arms from the CG
+    p_hat, r_hat = p * 38 / (2 * V), r * 38 / (2 * V)
+    fin = QBAR * 30 * 3.0 * (0.5 * zeta - beta - (r * x_f - p * z_f) / V)
+    qsb = QBAR * 180 * 38
+    assert loads[6] == pytest.approx(fin, rel=1e-12)
+    assert side == pytest.approx(QBAR * 180 * -0.25 * beta + fin, rel=1e-12)
+    assert rolling == pytest.approx(
+        qsb * (0.12 * xi - 0.45 * p_hat - 0.07 * beta + 0.14 * r_hat) - z_f * fin + y_cg * lift,
+        rel=1e-12)
+    assert yawing == pytest.approx(
+        qsb * (-0.06 * beta - 0.04 * p_hat - 0.02 * r_hat - 0.01 * xi) + x_f * fin - y_cg * drag,
+        rel=1e-12)
+
+
+def test_wing_half_pitching_moments_about_the_elastic_axis_by_hand():
+    # each half: half of M_0 = q S c C_M0 plus its lift times the arm from the wing-body
+    # centre (12% MAC) back to the elastic axis (37.5% MAC): (0.375 - 0.12) c
+    *_, loads = forces(xi=0.05, p=0.02)
+    l_s, l_p, m_s, m_p = loads[0], loads[1], loads[7], loads[8]
+    half_m0 = 0.5 * QBAR * 180 * 5.31 * -0.08
+    arm = (0.375 - 0.12) * 5.31
+    assert l_s != l_p
+    assert m_s == pytest.approx(half_m0 + l_s * arm, rel=1e-12)
+    assert m_p == pytest.approx(half_m0 + l_p * arm, rel=1e-12)
+
+
+def test_drag_above_the_critical_mach_adds_the_wave_drag_by_hand():
+    lift, drag, *_, loads = forces(alpha=0.05, delta_t=-0.03, mach=0.80)
+    cl_wb = (lift - loads[4]) / (QBAR * 180)
+    cl_t = loads[4] / (QBAR * 40)
+    excess = 0.80 - AERO.critical_mach(cl_wb)
+    assert excess > 0.02
+    expected = (QBAR * 180 * (0.018 + 0.047 * cl_wb ** 2 + 20 * excess ** 4)
+                + QBAR * 40 * 0.0942 * cl_t ** 2)
+    assert drag == pytest.approx(expected, rel=1e-12)

@@ -12,6 +12,7 @@ from scipy.optimize import minimize_scalar
 from airframe_setup import CRUISE_ALTITUDE, CRUISE_SPEED, default_model
 
 from fmus.airframe.analysis import drag, performance
+from fmus.airframe.trim import trim
 from fmus.common.isa import G0, atmosphere
 
 POLAR = drag.ParabolicPolar(0.018, 0.047, 180.0)
@@ -154,3 +155,26 @@ def test_optimal_cg_minimises_the_trim_drag_of_4_78_and_is_flagged_outside_the_e
     assert best.aft_limit == pytest.approx(0.38, abs=1e-4)
     assert best.cg > best.aft_limit and best.cg > best.neutral_point
     assert len(best.warnings) == 2 and "outside the CG envelope" in best.warnings[0]
+
+
+def test_trimmed_drag_breakdown_by_hand_at_cruise():
+    # at cruise (past the drag rise) every component is non-zero; each by its formula
+    model = default_model()
+    point = drag.trimmed_drag(model, CRUISE_ALTITUDE, CRUISE_SPEED)
+    qbar = 0.5 * RHO * CRUISE_SPEED ** 2
+    cl_t = point.tail_lift / (qbar * 40.0)
+    lift_wb = model.mass * G0 - point.tail_lift - model.thrust * math.sin(point.alpha)
+    cl_wb = lift_wb / (qbar * 180.0)
+    mach = CRUISE_SPEED / atmosphere(CRUISE_ALTITUDE)[3]
+    assert point.profile == pytest.approx(qbar * 180.0 * 0.018, rel=1e-9)
+    assert point.induced == pytest.approx(qbar * 180.0 * 0.047 * cl_wb ** 2, rel=1e-9)
+    assert point.tail == pytest.approx(qbar * 40.0 * 0.0942 * cl_t ** 2, rel=1e-9)
+    wave = 20 * (mach - model.aero.critical_mach(cl_wb)) ** 4
+    assert point.wave == pytest.approx(qbar * 180.0 * wave, rel=1e-9) and point.wave > 0.0
+    assert point.drag == pytest.approx(point.profile + point.induced + point.tail + point.wave,
+                                       rel=1e-12)
+    assert point.drag == pytest.approx(model.thrust * math.cos(point.alpha), rel=1e-9)
+    assert point.speed == CRUISE_SPEED and point.stall == ""
+    solution = trim(model, 4, CRUISE_ALTITUDE, CRUISE_SPEED)
+    assert (point.alpha, point.delta_t) == pytest.approx((solution.alpha, solution.delta_t),
+                                                         rel=1e-12)
