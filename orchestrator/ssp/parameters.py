@@ -120,3 +120,27 @@ def read_linear_transformation(node) -> Affine:
     context = where(node)
     return Affine(_number(node.get("factor", "1.0"), float, context),
                   _number(node.get("offset", "0.0"), float, context))
+
+
+def load_parameter_values(path) -> dict[str, float | int | bool | str]:
+    """The values of an ``.ssv`` file by name, as ``aerofmu run --parameter-set`` applies
+    them to a system: hierarchical names (``component.parameter``), as in a parameter set
+    bound to the system itself. Units other than the variable's are not converted here:
+    a value with a ``unit`` attribute is refused, naming it."""
+    from pathlib import Path
+
+    from .safe_xml import parse_file
+
+    path = Path(path)
+    try:
+        root = parse_file(path)
+    except OSError as exc:
+        raise SystemDefinitionError(f"{path}: {exc.strerror or exc}") from None
+    values = {}
+    for value in read_parameter_set(root).values:
+        if value.unit:
+            raise SystemDefinitionError(f"{value.where} {value.name!r}: a unit ({value.unit}) on a "
+                                        "run parameter set is not supported; give the value in the "
+                                        "variable's own unit")
+        values[value.name] = value.value
+    return values

@@ -250,3 +250,22 @@ class _SsdWriter:
 def _close(a: Affine, b: Affine) -> bool:
     return abs(a.factor - b.factor) <= 1e-12 * max(1.0, abs(b.factor)) and \
         abs(a.offset - b.offset) <= 1e-12 * max(1.0, abs(b.offset))
+
+
+def write_parameter_set(values: Mapping[str, float | int | bool | str], path: str | Path,
+                        name: str) -> Path:
+    """An ``.ssv`` file of hierarchical names (``component.parameter``), typed by value:
+    bool -> Boolean, int -> Integer, str -> String, else Real."""
+    root = etree.Element(qname("ssv:ParameterSet"), {"version": "1.0", "name": name},
+                         nsmap={prefix: NAMESPACES[prefix] for prefix in ("ssv", "ssc")})
+    container = _element(root, "ssv:Parameters")
+    for parameter, value in values.items():
+        kind = ("Boolean" if isinstance(value, bool) else "Integer" if isinstance(value, int)
+                else "String" if isinstance(value, str) else "Real")
+        text = (("true" if value else "false") if kind == "Boolean" else value if kind == "String"
+                else xml_number(value))
+        _element(_element(container, "ssv:Parameter", {"name": parameter}), f"ssv:{kind}",
+                 {"value": text})
+    path = Path(path)
+    path.write_bytes(_document(root))
+    return path

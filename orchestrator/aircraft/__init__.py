@@ -1,0 +1,1 @@
+"""The whole aircraft: its SSP systems, trimmed start, scenarios and the ``aerofmu fly`` command."""

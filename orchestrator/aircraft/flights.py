@@ -1,0 +1,163 @@
+"""The whole-aircraft flights (``ssp/scenarios/flights.toml``): run one, write its results
+and PNG figures, and summarise it.
+
+A flight names a stop time, a scenario file of input overrides, parameters set on top of
+the system's (autopilot modes), and optionally an initial condition and a loading; when
+those differ from the system's own (the checked-in archives hold the default loading and
+the cruise start), the trimmed start is recomputed for them before the run
+(:func:`.systems.started_system`), so every flight starts in steady flight.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+import tomllib
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from ..master import MasterOptions
+from ..results import read_results
+from ..run import RunResult, simulate
+from ..ssp import load_system
+from ..system import System, SystemDefinitionError
+from .systems import SSP_DIR, started_system, system_path
+
+CATALOGUE = SSP_DIR / "scenarios" / "flights.toml"
+STEP = 0.02
+_KEYS = {"description", "stop_time", "scenario", "decimation", "parameters", "start", "loading",
+         "figures"}
+#: what every flight records besides its figures' variables
+RECORDED = ["airframe.altitude", "airframe.true_airspeed", "airframe.north", "airframe.east",
+            "airframe.yaw", "airframe.roll", "airframe.pitch", "airframe.q", "airframe.alpha",
+            "airframe.beta", "airframe.flight_path_angle", "airframe.total_mass", "airframe.cg_x",
+            "airframe.load_factor", "airframe.dynamic_pressure", "fuel.fuel_mass", "fuel.fuel_burnt",
+            "engine_*.net_thrust", "engine_*.fuel_flow", "engine_*.tsfc", "engine_*.shaft_speed*",
+            "fcs.*", "structure.wing_tip_deflection_*", "structure.wing_twist_*",
+            "airframe.load_wing_*"]
+
+
+@dataclass(frozen=True)
+class Flight:
+    name: str
+    description: str
+    stop_time: float
+    scenario: Path | None = None
+    decimation: int = 1
+    parameters: dict = field(default_factory=dict)
+    start: dict = field(default_factory=dict)
+    loading: dict = field(default_factory=dict)
+    figures: tuple = ()
+
+
+def flights(catalogue: Path = CATALOGUE) -> dict[str, Flight]:
+    """Every flight of the catalogue by name."""
+    with open(catalogue, "rb") as file:
+        document = tomllib.load(file)
+    result = {}
+    for name, entry in document.items():
+        unknown = set(entry) - _KEYS
+        if unknown:
+            raise SystemDefinitionError(f"{catalogue} [{name}]: unknown keys {sorted(unknown)}")
+        scenario = entry.get("scenario")
+        result[name] = Flight(name, entry["description"], float(entry["stop_time"]),
+                              catalogue.parent / scenario if scenario else None,
+                              int(entry.get("decimation", 1)), dict(entry.get("parameters", {})),
+                              dict(entry.get("start", {})), dict(entry.get("loading", {})),
+                              tuple(tuple(f) for f in entry.get("figures", ())))
+    return result
+
+
+@dataclass
+class FlightResult:
+    flight: Flight
+    engine: str
+    run: RunResult
+    output: Path
+    figures: list[Path]
+    wall_time: float
+    setup_time: float
+
+    @property
+    def real_time_factor(self) -> float:
+        return self.run.time / self.run.wall_time if self.run.wall_time else math.inf
+
+
+def prepared_system(engine: str, flight: Flight, loading: dict | None = None,
+                    ssp_dir: Path = SSP_DIR) -> System:
+    """The engine's aircraft system, trimmed for the flight's start and loading."""
+    system = load_system(system_path(engine, ssp_dir))
+    loading = {**flight.loading, **(loading or {})}
+    if flight.start or loading:
+        system = started_system(system, loading, flight.start)
+    return system
+
+
+def fly(name: str, engine: str = "turbofan", out: Path = Path("flights"), *,
+        loading: dict | None = None, progress: bool | None = None,
+        catalogue: Path = CATALOGUE, ssp_dir: Path = SSP_DIR,
+        stop_time: float | None = None) -> FlightResult:
+    """Run flight ``name`` with ``engine``; results and figures under ``out``."""
+    catalogue_flights = flights(catalogue)
+    if name not in catalogue_flights:
+        raise SystemDefinitionError(f"no flight {name!r}; the flights are "
+                                    f"{', '.join(catalogue_flights)}")
+    flight = catalogue_flights[name]
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    started = time.perf_counter()
+    system = prepared_system(engine, flight, loading, ssp_dir)
+    setup_time = time.perf_counter() - started
+    output = out / f"{name}_{engine}.h5"
+    record = RECORDED + [v for figure in flight.figures for v in figure]
+    run = simulate(system, stop_time=stop_time or flight.stop_time,
+                   options=MasterOptions(algorithm="gauss-seidel", step_size=STEP),
+                   parameters=flight.parameters, scenario=flight.scenario, output=output,
+                   record=sorted(set(record)), decimation=flight.decimation, progress=progress)
+    figures = []
+    if run.output:
+        from ..plot import plot_results
+        for index, variables in enumerate(flight.figures, 1):
+            figures += plot_results(output, list(variables), out / f"{name}_{engine}_{index}.png")
+    return FlightResult(flight, engine, run, output, figures, time.perf_counter() - started,
+                        setup_time)
+
+
+# ---------------------------------------------------------------------- summaries
+def summary(result: FlightResult) -> dict[str, float]:
+    """The figures that matter for every flight, from its results file."""
+    r = read_results(result.output)
+    t = r.time
+    fuel = r["fuel.fuel_mass"]
+    north, east = r["airframe.north"], r["airframe.east"]
+    values = {
+        "simulated time (s)": float(t[-1]),
+        "real-time factor": result.real_time_factor,
+        "distance (km)": float(np.hypot(north[-1] - north[0], east[-1] - east[0]) / 1000.0),
+        "fuel burnt (kg)": float(fuel[0] - fuel[-1]),
+        "CG travel x (mm)": float((r["airframe.cg_x"][-1] - r["airframe.cg_x"][0]) * 1000.0),
+        "altitude change (m)": float(r["airframe.altitude"][-1] - r["airframe.altitude"][0]),
+        "largest altitude deviation (m)": float(np.max(np.abs(r["airframe.altitude"]
+                                                              - r["airframe.altitude"][0]))),
+        "airspeed change (m/s)": float(r["airframe.true_airspeed"][-1]
+                                       - r["airframe.true_airspeed"][0]),
+        "largest heading deviation (deg)": float(np.degrees(np.max(np.abs(np.unwrap(
+            r["airframe.yaw"]) - r["airframe.yaw"][0])))),
+        "mean TSFC (kg/(N.s))": float(np.mean(r["engine_1.tsfc"])),
+        "wing tip deflection at the end (m)": float(r["structure.wing_tip_deflection_stbd"][-1]),
+    }
+    return values
+
+
+def summary_text(result: FlightResult) -> str:
+    lines = [f"{result.flight.name} ({result.engine}): {result.flight.description}",
+             result.run.summary()]
+    if result.run.output:
+        for key, value in summary(result).items():
+            lines.append(f"  {key:36s} {value:12.6g}")
+    for figure in result.figures:
+        lines.append(f"  figure: {figure}")
+    lines.append(f"  set-up (trimmed start) {result.setup_time:.1f} s, total {result.wall_time:.1f} s")
+    return "\n".join(lines)
