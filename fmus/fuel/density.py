@@ -37,11 +37,3 @@ def density(fuel_type: int, temperature: float) -> float:
     grade = GRADES[fuel_type]
     return grade.density_15c + grade.slope * (temperature - 288.15)
 
-
-def grade_number(name: str) -> int:
-    """The ``fuel_type`` number of a grade name (case and spaces ignored)."""
-    key = name.replace(" ", "").replace("-", "").lower()
-    for number, grade in GRADES.items():
-        if grade.name.replace(" ", "").replace("-", "").lower() == key:
-            return number
-    raise KeyError(f"unknown fuel grade {name!r}; known: {[g.name for g in GRADES.values()]}")

@@ -107,10 +107,6 @@ def wet_volume(poly: Polyhedron, up, height: float) -> float:
     return float(wet_moments(poly, up, height)[0])
 
 
-class HeightSearchError(RuntimeError):
-    """The height search did not reach the requested volume (should not happen)."""
-
-
 def height_of_volume(poly: Polyhedron, up, volume: float, capacity: float | None = None) -> float:
     """Height h (along ``up``) at which the wet volume equals ``volume`` (m3).
 
@@ -172,16 +168,18 @@ def _solve_monotone_cubic(knots, values, target) -> float:
 
 
 def _bisect(function, low, high, tolerance):
-    for _ in range(200):
+    """Bisection to |function| <= tolerance or a bracket of rounding width (at most 2100
+    halvings: enough from any finite bracket of doubles)."""
+    for _ in range(2100):
         mid = 0.5 * (low + high)
         value = function(mid)
-        if abs(value) <= tolerance or high - low <= 1e-15 * max(1.0, abs(mid)):
+        if abs(value) <= tolerance or not low < mid < high:
             return mid
         if value > 0.0:
             high = mid
         else:
             low = mid
-    raise HeightSearchError("height search did not converge")
+    return 0.5 * (low + high)
 
 
 def fuel_mass_properties(poly: Polyhedron, up, volume: float, density: float,

@@ -25,7 +25,8 @@ EMPTY = MassProperties(0.0)
 
 def level_draw(usable: list[float], amount: float) -> list[float]:
     """Amounts taken from tanks holding ``usable`` kg so that ``min(amount, sum)`` is taken
-    and the fullest tanks are drawn first, down to a common level (water filling)."""
+    (to rounding) and the fullest tanks are drawn first, down to a common level (water
+    filling). The caller books what is actually taken, so mass is conserved exactly."""
     total = sum(usable)
     if amount >= total:
         return list(usable)
@@ -41,10 +42,7 @@ def level_draw(usable: list[float], amount: float) -> list[float]:
             break
         taken_above += count * (level - nxt)
         level = nxt
-    draws = [max(0.0, u - level) for u in usable]
-    # make the draws add up to the amount exactly (the largest draw absorbs the rounding)
-    draws[order[0]] += amount - sum(draws)
-    return draws
+    return [max(0.0, u - level) for u in usable]
 
 
 def fill_in_order(tanks: dict[str, Tank], stages: list[list[str]], total: float,
@@ -133,10 +131,16 @@ class FuelSystem:
                 for i, amount in zip(tanks, taken):
                     masses[i] -= amount
                 got = sum(taken)
+                # met: the draws add up to the demand to the rounding of the tank contents
+                if got >= want - 1e-12 * (want + sum(usable)):
+                    for k in group:
+                        delivered[k] += remaining[k]
+                        remaining[k] = 0.0
+                    continue
                 for k in group:
                     share = got * remaining[k] / want
                     delivered[k] += share
-                    remaining[k] = remaining[k] - share if got < want else 0.0
+                    remaining[k] -= share
             if not any(remaining):
                 break
         self.burnt += sum(delivered)

@@ -256,3 +256,40 @@ def test_fill_height_is_monotone_and_brackets_the_tank():
     # near the top vertex V = capacity - c (h_max - h)^3: a rounding deficit of the
     # capacity (1e-15 relative) moves the full height by up to about 1e-5 m
     assert levels.max() - 1e-4 <= heights[-1] <= levels.max()
+
+
+def test_heights_of_many_volumes_hold_those_volumes():
+    # the table builder's shared-bracket search against the volume it must reproduce
+    tank = random_tank(np.random.default_rng(21))
+    up = fuel_plane.up_direction((0.3, -0.2, -1.0))
+    capacity = tetrahedra.polyhedron(tank.vertices, tank.faces).mass
+    volumes = np.linspace(0.0, capacity, 17)
+    heights = fuel_plane.heights_of_volumes(tank, up, volumes, capacity)
+    levels = tank.vertices @ up
+    assert heights[0] == levels.min() and heights[-1] == levels.max()
+    for v, h in zip(volumes[1:-1], heights[1:-1]):
+        assert fuel_plane.wet_volume(tank, up, h) == pytest.approx(v, rel=1e-11)
+        assert h == pytest.approx(fuel_plane.height_of_volume(tank, up, v, capacity), abs=1e-12)
+
+
+def test_the_bisection_safeguard_finds_a_root_to_its_tolerance():
+    root = fuel_plane._bisect(lambda x: x ** 3 - 2.0, 0.0, 2.0, 1e-12)
+    assert root == pytest.approx(2.0 ** (1.0 / 3.0), abs=1e-12)
+    # a tolerance never met: it stops when the bracket has no double left inside
+    root = fuel_plane._bisect(lambda x: x - 0.1, -2.0 ** 900, 2.0 ** 900, 0.0)
+    assert root == pytest.approx(0.1, rel=1e-15)
+
+
+def test_density_scales_mass_and_inertia_and_small_or_flat_solids():
+    v = [(0.0, 0.0, 0.0), (1.0, 0.1, 0.2), (0.3, 2.0, -0.1), (0.2, 0.4, 1.5)]
+    unit = as_array(tetrahedra.tetrahedron(*v))
+    heavy = as_array(tetrahedra.tetrahedron(*v, density=800.0))
+    np.testing.assert_allclose(heavy[[0, 4, 5, 6, 7, 8, 9]], 800.0 * unit[[0, 4, 5, 6, 7, 8, 9]], rtol=1e-13)
+    np.testing.assert_allclose(heavy[1:4], unit[1:4], rtol=1e-13)
+    small = polyhedron.box("s", (0.0, 0.0, 0.0), (0.5, 0.5, 0.5))
+    mp = tetrahedra.polyhedron(small.vertices, small.faces, density=800.0)
+    assert mp.mass == pytest.approx(100.0, rel=1e-12)
+    assert mp.ixx == pytest.approx(100.0 * 0.5 / 12.0, rel=1e-12)      # m (b^2 + c^2) / 12
+    flat = np.array([[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [1.0, 1.0, 0.0], [0.0, 1.0, 0.0]])
+    with pytest.raises(ValueError, match="volume 0 m3 is not positive"):
+        tetrahedra.polyhedron(flat, ((0, 1, 2, 3), (3, 2, 1, 0)))

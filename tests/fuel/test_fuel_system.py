@@ -171,3 +171,66 @@ def test_the_default_tanks_touch_but_do_not_overlap():
     # T2 starts flush at the side-of-body rib of T1: they share the plane y = 2
     assert tanks["t1"].shape.vertices[:, 1].max() == pytest.approx(2.0, abs=1e-12)
     assert tanks["t2r"].shape.vertices[:, 1].min() == pytest.approx(2.0, abs=1e-12)
+
+
+def test_with_no_demand_the_supply_says_whether_an_engine_could_be_fed():
+    system = FuelSystem(DATA)
+    empty = {name: 0.0 for name in DATA.tanks}
+    system.load({**empty, "t2l": 500.0}, RHO)        # port inner wing only
+    assert system.supply([0.0, 0.0], [0.0, 0.0]) == [1.0, 0.0]
+    assert system.supply([0.0, 0.0], [0.0, 0.0], crossfeed=True) == [1.0, 1.0]
+    system.load({**empty, "t2l": 0.001}, RHO)        # below the unusable fuel
+    assert system.supply([0.0, 0.0], [0.0, 0.0], crossfeed=True) == [0.0, 0.0]
+
+
+# ------------------------------------------------------------------ feed details by hand
+@pytest.mark.parametrize("usable, amount, expected", [
+    ([3.0, 1.0], 0.5, [0.5, 0.0]),           # below 1 kg is drawn too
+    ([3.0, 1.0], 0.0, [0.0, 0.0]),
+    ([1.0, 5.0, 3.0], 3.0, [0.0, 2.5, 0.5]),  # the fullest first, whatever the order
+    ([3.0, 1.0], 3.5, [2.75, 0.75]),          # down to a level below the smallest
+    ([5.0, 3.0, 1.0], 7.0, [13 / 3, 7 / 3, 1 / 3]),   # three levels: 5 -> 3 -> 1 -> 2/3
+])
+def test_level_draw_by_hand(usable, amount, expected):
+    assert level_draw(usable, amount) == pytest.approx(expected, abs=1e-15)
+
+
+def test_an_engine_draws_across_a_stage_boundary_within_one_step():
+    system = FuelSystem(DATA)
+    empty = {name: 0.0 for name in DATA.tanks}
+    # T5 holds its unusable fuel plus 10 kg: 10 kg from T5, the other 20 kg from T4
+    masses = {**empty, "t5": 0.005 * RHO * DATA.tanks["t5"].capacity + 10.0, "t4": 1000.0}
+    system.load(masses, RHO)
+    delivered = system.draw([30.0, 0.0])
+    assert delivered == pytest.approx([30.0, 0.0], rel=1e-12)
+    assert system.masses[system.names.index("t4")] == pytest.approx(980.0, rel=1e-12)
+
+
+def test_a_lone_starboard_engine_draws_its_own_side_first():
+    system = FuelSystem(DATA)
+    system.fill(20000.0, RHO)
+    before = list(system.masses)
+    system.draw([0.0, 2.0])
+    change = [a - b for a, b in zip(before, system.masses)]
+    assert change[system.names.index("t2r")] == pytest.approx(2.0, rel=1e-12)
+    assert sum(change) == pytest.approx(2.0, rel=1e-12)
+
+
+def test_load_takes_a_list_a_full_tank_and_refuses_an_overfull_one():
+    system = FuelSystem(DATA)
+    full = [RHO * t.capacity for t in system.tanks]
+    system.load(full, RHO)
+    assert system.masses == full
+    assert system.unusable == pytest.approx([0.005 * m for m in full], rel=1e-12)
+    system.burnt = 5.0
+    system.load(full, RHO)
+    assert system.burnt == 0.0
+    with pytest.raises(ValueError, match="tank t1: .* does not fit its 7917.3 kg"):
+        system.load([1.5 * full[0]] + full[1:], RHO)
+
+
+def test_fill_accepts_a_rounding_excess_and_names_the_capacity_when_refusing():
+    capacity = sum(RHO * t.capacity for t in DATA.tanks.values())
+    fill_in_order(DATA.tanks, DATA.stages(), capacity + 1e-6, RHO)     # rounding: accepted
+    with pytest.raises(ValueError, match=f"\\({capacity:.1f} kg at 804.0 kg/m3\\)"):
+        fill_in_order(DATA.tanks, DATA.stages(), capacity + 1.0, RHO)
