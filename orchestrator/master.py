@@ -271,8 +271,9 @@ class Master:
         values = Y[self.source]
         return values if self.identity else values * self.factor + self.offset
 
-    def set_override(self, target: str, value: float) -> None:
-        self.U[self.input_index[target]] = value
+    def set_override(self, target: str, value: float | None) -> None:
+        """Drive an overridden input; ``None``: back to its start value (no override active)."""
+        self.U[self.input_index[target]] = self.override_starts[target] if value is None else value
 
     def value(self, name: str) -> float:
         """The current value of ``component.output`` or of an input the master sets."""
@@ -295,8 +296,10 @@ class Master:
             for name, value in values.items():  # start values before initialisation mode
                 self._set_start(c, name, value)
             c.call("enterInitializationMode", t0)
+        self.override_starts = {}   # what an overridden input holds while no override is active
         for component, connector in self.overrides:  # until a scenario drives them
             start = self.components[component].instance.variables[connector].start
+            self.override_starts[f"{component}.{connector}"] = float(start or 0.0)
             self.U[self.input_index[f"{component}.{connector}"]] = float(start or 0.0)
         self._propagate(t0, "initialisation")
         for c in self.components.values():

@@ -225,8 +225,9 @@ def _run(system: System, pool: ExtractionPool, plan, options: MasterOptions, sce
 
         def apply_scenario():
             if scenario is not None:
-                for target, value in scenario.values_at(master.time).items():
-                    master.set_override(target, value)
+                active = scenario.values_at(master.time)
+                for target in scenario.targets:   # an inactive override gives the input back
+                    master.set_override(target, active.get(target))
 
         apply_scenario()
         record_row()
