@@ -31,7 +31,9 @@ FREE_FALL = 1e-3 * G0       #: |f| below which the fuel surface is undefined, m/
 _DATA = load_fuel_data()
 _NAMES = list(_DATA.tanks)
 _TANKS = [_DATA.tanks[n] for n in _NAMES]
-_TABLES = cached_tables(_TANKS)
+#: built when missing while this module is imported as ``fmus.fuel.fmu`` (the build, the
+#: tests); inside an FMU (bundled under another package name) only read, never built
+_TABLES = cached_tables(_TANKS, build=__name__.startswith("fmus."))
 _START_DENSITY = density(_DATA.fuel_type, _DATA.reference_temperature)
 _START_LOAD = fill_in_order(_DATA.tanks, _DATA.stages(), _DATA.default_mass, _START_DENSITY)
 _FORCE = default_specific_force(_DATA.default_pitch)
@@ -135,6 +137,8 @@ class FuelSystemSlave(UnitSlave):
         self._build_model()
 
     def _build_model(self):
+        if self.precomputed and _TABLES is None:
+            self._warn_once("no tables", "precomputed tables missing: exact mass properties")
         tables = TableModel(_TABLES) if self.precomputed and _TABLES is not None else None
         self._model = TankMassModel(_TANKS, tables)
 
