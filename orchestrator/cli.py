@@ -99,6 +99,9 @@ def _ssp(args) -> int:
         print(f"wrote {path}")
     for path in generate_all(Path(args.dir)):
         print(f"wrote {path}")
+    from .aircraft.systems import write_systems
+    for path in write_systems(Path(args.dir)):
+        print(f"wrote {path}")
     return 0
 
 
@@ -120,8 +123,13 @@ def _run(args) -> int:
     from .master import MasterOptions
     from .run import load, simulate
 
+    from .ssp.parameters import load_parameter_values
+
+    parameters = {}
+    for path in args.parameter_set or ():
+        parameters.update(load_parameter_values(path))
     # the strings of --param are typed by the FMU variable they set (orchestrator.preflight)
-    parameters = _key_values(args.param, "--param")
+    parameters.update(_key_values(args.param, "--param"))
     replace = _key_values(args.replace, "--replace")
     if args.newton and args.algorithm != "iterative":
         raise UsageError("--newton needs --algorithm iterative")
@@ -196,6 +204,9 @@ def _add_run(commands) -> None:
                      help="iterations per step (iterative scheme) and for algebraic loops")
     run.add_argument("--param", action="append", metavar="COMPONENT.NAME=VALUE",
                      help="set a parameter or start value (repeatable)")
+    run.add_argument("--parameter-set", action="append", metavar="FILE.ssv",
+                     help="an SSV parameter set of component.parameter names (e.g. ssp/params/"
+                          "default_loading.ssv); later sets and --param win")
     run.add_argument("--scenario", help="scenario file (orchestrator/README_runs.md)")
     run.add_argument("--replace", action="append", metavar="COMPONENT=FMU",
                      help="swap a component's FMU, after checking its ports (repeatable)")
@@ -242,6 +253,8 @@ def main(argv: list[str] | None = None) -> int:
     from fmus.registry import ANALYSIS_COMMANDS
     for module in ANALYSIS_COMMANDS:
         importlib.import_module(module).register(commands)
+    from .aircraft.cli import register as register_fly
+    register_fly(commands, _debug_flag)
     swap = commands.add_parser("check-swap", help="check that FMUs can replace components of a system")
     swap.add_argument("system", help="the .ssp archive, SSP folder or .ssd file")
     swap.add_argument("swaps", nargs="+", metavar="COMPONENT=FMU")

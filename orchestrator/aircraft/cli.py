@@ -1,0 +1,58 @@
+"""``aerofmu fly [FLIGHT] [--engine turbofan|turbojet]``: the whole-aircraft flights.
+
+Runs a flight of ``ssp/scenarios/flights.toml`` on ``ssp/generic_transport_<engine>.ssp``
+with this master (Gauss-Seidel, 20 ms), writes its results (HDF5) and PNG figures to
+``--out`` and prints a summary (distance, fuel burnt, CG travel, real-time factor and
+the flight's own figures). ``--list`` lists the flights.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+from pathlib import Path
+
+
+def register(commands, debug_flag) -> None:
+    fly = commands.add_parser("fly", help="fly the whole aircraft: cruise, step climb, doublet, "
+                              "throttle step, engine out, rate-one turn",
+                              description=__doc__,
+                              formatter_class=argparse.RawDescriptionHelpFormatter)
+    fly.add_argument("flight", nargs="?", default="cruise", help="the flight (default: cruise)")
+    fly.add_argument("--engine", choices=("turbofan", "turbojet"), default="turbofan")
+    fly.add_argument("--out", default="flights", help="folder for results and figures (default: flights/)")
+    fly.add_argument("--payload", type=_mass, help="payload mass in kg (default: the system's 20 000)")
+    fly.add_argument("--fuel", type=_mass, help="fuel on board in kg (default: the system's 25 000)")
+    fly.add_argument("--stop-time", type=_mass, help="end the flight earlier, in s")
+    fly.add_argument("--list", action="store_true", help="list the flights and stop")
+    fly.add_argument("--no-progress", dest="progress", action="store_false", help="no progress bar")
+    debug_flag(fly)
+    fly.set_defaults(run=_fly)
+
+
+def _mass(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
+    if not (math.isfinite(value) and value >= 0.0):
+        raise argparse.ArgumentTypeError(f"{text!r} must be a finite number >= 0")
+    return value
+
+
+def _fly(args) -> int:
+    from .flights import fly, flights, summary_text
+
+    if args.list:
+        for name, flight in flights().items():
+            print(f"{name:15s} {flight.description}")
+        return 0
+    loading = {}
+    if args.payload is not None:
+        loading["airframe.payload_mass"] = args.payload
+    if args.fuel is not None:
+        loading["fuel.initial_fuel_mass"] = args.fuel
+    result = fly(args.flight, args.engine, Path(args.out), loading=loading,
+                 progress=None if args.progress else False, stop_time=args.stop_time)
+    print(summary_text(result))
+    return 0 if result.run.ok else 1
