@@ -116,6 +116,9 @@ class EngineAtCondition:
 def trimmed_start(system: System, parameters: dict | None = None) -> TrimmedStart:
     """The trimmed start of an aircraft system with these parameter values."""
     parameters = dict(parameters or {})
+    fuel = parameters.get("fuel.initial_fuel_mass")
+    if fuel is not None and not fuel > 0.0:
+        raise TrimError(f"fuel.initial_fuel_mass {fuel:g} kg: the engines have no fuel to run on")
     values = _initialised_values(system, parameters, [
         "airframe.trim_thrust", "airframe.ambient_pressure", "airframe.ambient_temperature",
         "airframe.mach", "airframe.altitude", "airframe.true_airspeed", "airframe.yaw"])
