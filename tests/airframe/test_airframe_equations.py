@@ -179,3 +179,44 @@ def test_wind_angles_give_the_body_attitude_of_scipy_rotations():
         rotation = Rotation.from_euler("ZYX", [chi, gamma, mu]) * Rotation.from_euler("Y", alpha)
         yaw, pitch, roll = rotation.as_euler("ZYX")
         assert euler_from_wind(chi, gamma, mu, alpha) == pytest.approx((roll, pitch, yaw), abs=1e-12)
+
+
+def test_euler_angle_rates_of_the_reduced_6dof_state_match_scipy():
+    """phi_dot, theta_dot, psi_dot of modes.reduced_6dof against the rotation composition."""
+    from fmus.airframe.analysis.modes import reduced_6dof
+    model = default_model()
+    trim(model, 6, CRUISE_ALTITUDE, CRUISE_SPEED)
+    function, to_reduced = reduced_6dof(model)
+    omega = np.array([0.05, -0.03, 0.04])
+    y = [225.0, 6.0, 14.0, *omega, ROLL, PITCH, YAW, 10500.0]
+    rates = function(y)[6:9]
+    body_to_ned = Rotation.from_euler("ZYX", [YAW, PITCH, ROLL])
+    dt = 1e-6
+    ahead = (body_to_ned * Rotation.from_rotvec(omega * dt)).as_euler("ZYX")
+    behind = (body_to_ned * Rotation.from_rotvec(-omega * dt)).as_euler("ZYX")
+    yaw_rate, pitch_rate, roll_rate = (ahead - behind) / (2 * dt)
+    assert rates == pytest.approx([roll_rate, pitch_rate, yaw_rate], rel=1e-7)
+    state = [225.0, 6.0, 14.0, *omega, *quaternion_from_euler(ROLL, PITCH, YAW), 0.0, 0.0, 10500.0]
+    assert to_reduced(state) == pytest.approx(y, abs=1e-12)
+
+
+def test_normalising_divides_each_quaternion_component_by_the_norm():
+    state = [0.0] * 6 + [0.5, 0.5, 0.5, 1.5] + [1.0, 2.0, 3.0]
+    default_model().normalise_6dof(state)
+    norm = math.sqrt(0.25 * 3 + 2.25)
+    assert state[6:10] == pytest.approx([0.5 / norm, 0.5 / norm, 0.5 / norm, 1.5 / norm], rel=1e-15)
+    assert state[:6] == [0.0] * 6 and state[10:] == [1.0, 2.0, 3.0]
+
+
+def test_4dof_position_rates_and_wind_axis_rates_in_a_steady_turn_by_hand():
+    model = default_model()
+    bank, heading = math.radians(25.0), 0.7
+    solution = trim(model, 4, CRUISE_ALTITUDE, CRUISE_SPEED, bank=bank, heading=heading)
+    d, extra = model.derivatives_4dof(solution.state, detail=True)
+    turn_rate = G0 * math.tan(bank) / CRUISE_SPEED
+    assert d[2] == pytest.approx(turn_rate, rel=1e-9)                   # chi_dot
+    assert d[7:9] == pytest.approx([CRUISE_SPEED * math.cos(heading),
+                                    CRUISE_SPEED * math.sin(heading)], rel=1e-12)
+    # yaw rate about the wind z axis in a level turn: Omega cos(mu)
+    assert extra["rates"][2] == pytest.approx(turn_rate * math.cos(bank), rel=1e-9)
+    assert extra["beta"] == 0.0 and extra["cos_beta"] == 1.0 and extra["accel"][1] == 0.0

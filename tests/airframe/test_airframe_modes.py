@@ -129,3 +129,73 @@ def test_eigenvalue_of_a_period_and_damping_round_trips():
     e = eigenvalue_from_period(5.0, 0.4)
     assert 2 * math.pi / e.imag == pytest.approx(5.0) and -e.real / abs(e) == pytest.approx(0.4)
     assert np.isfinite(e)
+
+
+def test_approximations_of_a_6dof_trim_equal_those_of_the_4dof_trim():
+    # wings level the two models are the same physics: the 6-DOF branch (speed from u, v, w)
+    four_model, four_trim, _ = modes_of(4)
+    six_model, six_trim, _ = modes_of(6)
+    four, six = approximations(four_model, four_trim), approximations(six_model, six_trim)
+    for name in ("short_period_frequency", "short_period_damping", "phugoid_damping",
+                 "roll_time_constant", "short_period_frequency_book", "short_period_damping_book"):
+        assert getattr(six, name) == pytest.approx(getattr(four, name), rel=1e-6), name
+
+
+def test_dimensional_derivatives_by_central_differences_with_other_steps():
+    from fmus.airframe.analysis.modes import dimensional_derivatives
+    from fmus.common.isa import atmosphere
+    model, solution, _ = modes_of(4)
+    dd = dimensional_derivatives(model, solution)
+    _, _, rho, sound = atmosphere(CRUISE_ALTITUDE)
+    v = CRUISE_SPEED
+    qbar = 0.5 * rho * v * v
+
+    def f(alpha=solution.alpha, q=0.0, alpha_dot=0.0, p=0.0):
+        return model.aero.forces(alpha, 0.0, v, qbar, v / sound, p, q, 0.0, alpha_dot)
+
+    h = 1e-4
+    lift_alpha = (f(alpha=solution.alpha + h)[0] - f(alpha=solution.alpha - h)[0]) / (2 * h)
+    assert dd["Z_alpha"] == pytest.approx(lift_alpha + solution.thrust * math.cos(solution.alpha),
+                                          rel=1e-7)
+    assert dd["M_q"] == pytest.approx((f(q=h)[4] - f(q=-h)[4]) / (2 * h), rel=1e-7)
+    assert dd["M_alpha_dot"] == pytest.approx((f(alpha_dot=h)[4] - f(alpha_dot=-h)[4]) / (2 * h),
+                                              rel=1e-7)
+    assert dd["L_p"] == pytest.approx((f(p=h)[3] - f(p=-h)[3]) / (2 * h), rel=1e-7)
+    assert (dd["lift"], dd["drag"]) == pytest.approx(f()[:2], rel=1e-15)
+    assert dd["speed"] == v
+
+
+def test_modes_are_named_from_their_eigenvalues():
+    """identify_modes on matrices with known eigenvalues, an overdamped short period too."""
+    def with_eigenvalues(values):
+        blocks = []
+        for e in values:
+            if isinstance(e, complex):
+                blocks.append(np.array([[e.real, e.imag], [-e.imag, e.real]]))
+            else:
+                blocks.append(np.array([[e]]))
+        size = sum(len(b) for b in blocks)
+        a, k = np.zeros((size, size)), 0
+        for b in blocks:
+            a[k:k + len(b), k:k + len(b)] = b
+            k += len(b)
+        return a
+
+    lateral_4 = with_eigenvalues([-0.6, 0.0])
+    lateral_6 = with_eigenvalues([complex(-0.1, 1.1), -1.5, 0.004])
+    underdamped = with_eigenvalues([complex(-0.5, 1.3), complex(-0.003, 0.08), -1e-4])
+    overdamped = with_eigenvalues([-3.0, -2.0, complex(-0.003, 0.08), -1e-4])
+    four = by_name(identify_modes({"longitudinal": underdamped, "lateral": lateral_4}, 4))
+    assert four["short period"].eigenvalue == pytest.approx(complex(-0.5, 1.3))
+    assert four["phugoid"].eigenvalue == pytest.approx(complex(-0.003, 0.08))
+    assert four["height"].eigenvalue == pytest.approx(-1e-4)
+    assert four["roll subsidence"].eigenvalue == pytest.approx(-0.6)
+    assert four["bank (neutral)"].eigenvalue == pytest.approx(0.0, abs=1e-15)
+    slow = identify_modes({"longitudinal": overdamped, "lateral": lateral_6}, 6)
+    names = [m.name for m in slow]
+    assert names == ["phugoid", "short period (real)", "short period (real)", "height",
+                     "Dutch roll", "roll subsidence", "spiral"]
+    values = {m.name: m.eigenvalue for m in slow}
+    assert values["spiral"] == pytest.approx(0.004) and values["roll subsidence"] == pytest.approx(-1.5)
+    assert sorted(m.eigenvalue.real for m in slow if m.name == "short period (real)") == \
+        pytest.approx([-3.0, -2.0])
