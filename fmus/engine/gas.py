@@ -67,8 +67,7 @@ def _species_polynomials(name: str, entry: dict, r0: float, source: str) -> tupl
     """(t_mid, low, high) per kg of the species: cp coefficients times R, then h and phi constants.
 
     Each range is (c0, c1, c2, c3, c4, h0, s0) with cp = c0 + c1 T + ... + c4 T^4 (J/(kg K)),
-    h = c0 T + c1 T^2/2 + ... + h0 and phi = c0 ln T + c1 T + c2 T^2/2 + ... + s0; the constants
-    are set so that h = phi = 0 at T_MIN and h and phi are continuous at t_mid.
+    h = c0 T + c1 T^2/2 + ... + h0 and phi = c0 ln T + c1 T + c2 T^2/2 + ... + s0.
     """
     try:
         mu = float(entry["molecular_mass"])
@@ -81,17 +80,14 @@ def _species_polynomials(name: str, entry: dict, r0: float, source: str) -> tupl
         raise ValueError(f"{source}: species {name}: 7 coefficients per range and "
                          "a positive molecular_mass are required")
     r = r0 / mu
-
-    def per_kg(a):
-        return [a[0] * r, a[1] * r, a[2] * r, a[3] * r, a[4] * r, a[5] * r, a[6] * r]
-
-    low, high = per_kg(low), per_kg(high)
-    low[5] -= _poly_h(low, T_MIN)
-    low[6] -= _poly_phi(low, T_MIN)
-    # the high range's constants make h and phi continuous at t_mid (the published fits join
-    # there only to their printed digits: by at most 0.03 J/kg and 3e-5 J/(kg K), Jet-A(g))
-    high[5] += _poly_h(low, t_mid) - _poly_h(high, t_mid)
-    high[6] += _poly_phi(low, t_mid) - _poly_phi(high, t_mid)
+    # a6 and a7 (formation enthalpy, entropy constant) drop out: h and phi start from zero at
+    # T_MIN, and the high range's constants make them continuous at t_mid (the published fits
+    # join there only to their printed digits: by at most 0.03 J/kg, 3e-5 J/(kg K), Jet-A(g))
+    low = [a * r for a in low[:5]] + [0.0, 0.0]
+    high = [a * r for a in high[:5]] + [0.0, 0.0]
+    low[5], low[6] = -_poly_h(low, T_MIN), -_poly_phi(low, T_MIN)
+    high[5] = _poly_h(low, t_mid) - _poly_h(high, t_mid)
+    high[6] = _poly_phi(low, t_mid) - _poly_phi(high, t_mid)
     return t_mid, tuple(low), tuple(high)
 
 
@@ -210,65 +206,43 @@ def _weights(far: float) -> tuple[float, float]:
 
 
 # --------------------------------------------------------------------------------------
-# Per kg of dry air, H(T) = (1 + far) h(T): the sum over the three components (used by the
-# combustor balance, whose composition changes)
-
-def _enthalpy_air_basis(t, burnt, unburnt):
-    """H per kg of dry air, J/kg; cp held constant below T_MIN (Eq. 5.112)."""
-    if t < T_MIN:
-        return _cp_air_basis(T_MIN, burnt, unburnt) * (t - T_MIN)
-    total = 0.0
-    for weight, component in ((1.0, _AIR), (burnt, _BURNT), (unburnt, _UNBURNT)):
-        if weight:
-            c = component[1] if t < _T_MID else component[2]
-            total += weight * (t * (c[5] + t * (c[6] + t * (c[7] + t * (c[8] + t * c[9]))))
-                               + c[10])
-    return total
-
-
-def _cp_air_basis(t, burnt, unburnt):
-    """cp per kg of dry air, J/(kg K) times (1 + far); t >= T_MIN."""
-    total = 0.0
-    for weight, component in ((1.0, _AIR), (burnt, _BURNT), (unburnt, _UNBURNT)):
-        if weight:
-            c = component[1] if t < _T_MID else component[2]
-            total += weight * (c[0] + t * (c[1] + t * (c[2] + t * (c[3] + t * c[4]))))
-    return total
-
-
-# --------------------------------------------------------------------------------------
 # Per kg of mixture: one coefficient set per fuel/air ratio met, built on first use and kept
-# in a bounded cache (a set costs about 5 us to build; a hit about 0.05 us)
+# in a bounded cache (a set costs about 5 us to build; a hit about 0.1 us)
 
 _MIXTURES: dict[float, tuple] = {}
 _MIXTURES_KEPT = 256
-_GUESS_TEMPERATURE = 2000.0
 
 
 def _mixture(far: float) -> tuple:
-    """(low, high, R, cp(T_MIN), guess slope) per kg of the mixture of fuel/air ratio far.
+    """(low, high, R, cp(T_MIN)) per kg of the mixture of fuel/air ratio far (5.117).
 
-    ``low``/``high`` are the Horner coefficient sets of ``_horner_form``; the guess slope k
-    makes T_MIN + h / (cp(T_MIN) + k h) exact at T_MIN and at 2000 K, a start for Newton
-    within a few kelvin in between.
+    ``low``/``high`` are Horner coefficient sets (``_horner_form``) of air + far x products
+    of the fuel, divided by 1 + far.
     """
     mixture = _MIXTURES.get(far)
-    if mixture is not None:
-        return mixture
-    burnt, unburnt = _weights(far)
-    scale = 1.0 / (1.0 + far)
-    low, high = (tuple((a + burnt * b + unburnt * u) * scale
-                       for a, b, u in zip(_AIR[k], _BURNT[k], _UNBURNT[k])) for k in (1, 2))
-    r = (_R_AIR + burnt * _R_BURNT + unburnt * _R_UNBURNT) * scale
-    cp_min = low[0] + T_MIN * (low[1] + T_MIN * (low[2] + T_MIN * (low[3] + T_MIN * low[4])))
-    t = _GUESS_TEMPERATURE
-    h_guess = t * (high[5] + t * (high[6] + t * (high[7] + t * (high[8] + t * high[9])))) + high[10]
-    slope = (h_guess / (t - T_MIN) - cp_min) / h_guess
-    mixture = (low, high, r, cp_min, slope)
-    if len(_MIXTURES) >= _MIXTURES_KEPT:
-        _MIXTURES.clear()
-    _MIXTURES[far] = mixture
+    if mixture is None:
+        burnt, unburnt = _weights(far)
+        scale = 1.0 / (1.0 + far)
+        low, high = (tuple((a + burnt * b + unburnt * u) * scale
+                           for a, b, u in zip(_AIR[k], _BURNT[k], _UNBURNT[k])) for k in (1, 2))
+        r = (_R_AIR + burnt * _R_BURNT + unburnt * _R_UNBURNT) * scale
+        mixture = (low, high, r, _cp(low, T_MIN))
+        if len(_MIXTURES) >= _MIXTURES_KEPT:
+            _MIXTURES.clear()
+        _MIXTURES[far] = mixture
     return mixture
+
+
+def _cp(c, t):
+    return c[0] + t * (c[1] + t * (c[2] + t * (c[3] + t * c[4])))
+
+
+def _component_enthalpy(component, t):
+    """h of one component (per kg of air, fuel burnt or fuel unburnt), J/kg, from T_MIN."""
+    if t < T_MIN:
+        return _cp(component[1], T_MIN) * (t - T_MIN)
+    c = component[1] if t < _T_MID else component[2]
+    return t * (c[5] + t * (c[6] + t * (c[7] + t * (c[8] + t * c[9])))) + c[10]
 
 
 # --------------------------------------------------------------------------------------
@@ -276,96 +250,71 @@ def _mixture(far: float) -> tuple:
 
 def gas_constant(far: float) -> float:
     """Specific gas constant R = R0/mu of the mixture, J/(kg K) (5.7, 5.119, 5.128)."""
-    return (_MIXTURES.get(far) or _mixture(far))[2]
+    return _mixture(far)[2]
 
 
 def mean_molecular_mass(far: float) -> float:
     """Mean molecular mass mu of the mixture, kg/kmol (5.118, 5.128)."""
-    return UNIVERSAL_GAS_CONSTANT / gas_constant(far)
+    return UNIVERSAL_GAS_CONSTANT / _mixture(far)[2]
 
 
 def cp(temperature: float, far: float) -> float:
     """Specific heat capacity at constant pressure, J/(kg K) (5.115-5.117)."""
     t = _check_temperature(temperature)
-    mixture = _MIXTURES.get(far) or _mixture(far)
-    if t < _T_MID:
-        c = mixture[0]
-        if t < T_MIN:
-            return mixture[3]
-    else:
-        c = mixture[1]
+    mixture = _mixture(far)
+    if t < T_MIN:
+        return mixture[3]
+    c = mixture[0] if t < _T_MID else mixture[1]
     return c[0] + t * (c[1] + t * (c[2] + t * (c[3] + t * c[4])))
 
 
 def gamma(temperature: float, far: float) -> float:
     """Adiabatic gas ratio cp/cv with cv = cp - R (5.16-5.17, 5.109)."""
     cp_t = cp(temperature, far)
-    return cp_t / (cp_t - (_MIXTURES.get(far) or _mixture(far))[2])
+    return cp_t / (cp_t - _mixture(far)[2])
 
 
 def enthalpy(temperature: float, far: float) -> float:
     """Specific enthalpy from T_MIN, J/kg (5.112 with h(T_MIN) = 0; differences as 5.113)."""
     t = _check_temperature(temperature)
-    mixture = _MIXTURES.get(far) or _mixture(far)
-    if t < _T_MID:
-        if t < T_MIN:
-            return mixture[3] * (t - T_MIN)
-        c = mixture[0]
-    else:
-        c = mixture[1]
+    mixture = _mixture(far)
+    if t < T_MIN:
+        return mixture[3] * (t - T_MIN)
+    c = mixture[0] if t < _T_MID else mixture[1]
     return t * (c[5] + t * (c[6] + t * (c[7] + t * (c[8] + t * c[9])))) + c[10]
 
 
 def entropy_function(temperature: float, far: float) -> float:
     """phi(T) = integral of cp/T dT from T_MIN, J/(kg K); constant cp below T_MIN."""
     t = _check_temperature(temperature)
-    return _phi_cp(t, _MIXTURES.get(far) or _mixture(far))[0]
-
-
-def _phi_cp(t, mixture):
-    """(phi, cp) of the mixture at t (checked)."""
-    if t < _T_MID:
-        if t < T_MIN:
-            return mixture[3] * math.log(t / T_MIN), mixture[3]
-        c = mixture[0]
-    else:
-        c = mixture[1]
-    return (c[11] * math.log(t) + t * (c[12] + t * (c[13] + t * (c[14] + t * c[15]))) + c[16],
-            c[0] + t * (c[1] + t * (c[2] + t * (c[3] + t * c[4]))))
+    mixture = _mixture(far)
+    if t < T_MIN:
+        return mixture[3] * math.log(t / T_MIN)
+    c = mixture[0] if t < _T_MID else mixture[1]
+    return c[11] * math.log(t) + t * (c[12] + t * (c[13] + t * (c[14] + t * c[15]))) + c[16]
 
 
 def temperature_from_enthalpy(h: float, far: float) -> float:
     """Inverse of ``enthalpy``: T (K) with enthalpy(T, far) = h (Newton, error below 1e-9 K)."""
-    mixture = _MIXTURES.get(far) or _mixture(far)
+    mixture = _mixture(far)
     if not -math.inf < h < math.inf:
         raise ValueError(f"enthalpy must be finite, got {h!r}")
-    low, high, _r, cp_min, slope = mixture
     if h < 0.0:
-        return _check_temperature(T_MIN + h / cp_min)
-    t = min(T_MIN + h / (cp_min + slope * h), T_LIMIT)
-    for _ in range(_NEWTON_ITERATIONS):
-        c = low if t < _T_MID else high
-        step = ((t * (c[5] + t * (c[6] + t * (c[7] + t * (c[8] + t * c[9])))) + c[10] - h)
-                / (c[0] + t * (c[1] + t * (c[2] + t * (c[3] + t * c[4])))))
-        t_new = t - step
-        if t_new < T_MIN:
-            t_new = 0.5 * (t + T_MIN)
-        elif t_new > T_LIMIT:
-            if t == T_LIMIT:
-                break
-            t_new = T_LIMIT
-        if abs(t_new - t) < _NEWTON_STEP_TOLERANCE:
-            return t_new
-        t = t_new
-    raise ValueError(f"no temperature up to {T_LIMIT:g} K has enthalpy {h!r}")
+        return _check_temperature(T_MIN + h / mixture[3])
+    # the constant-cp start lies above the root (cp rises with T), where Newton converges
+    # monotonically: 2-3 steps
+    return _solve(h, mixture, T_MIN + h / mixture[3], False, "enthalpy")
 
 
 def temperature_from_entropy_function(phi: float, far: float) -> float:
     """Inverse of ``entropy_function``: T (K) with entropy_function(T, far) = phi."""
-    mixture = _MIXTURES.get(far) or _mixture(far)
+    mixture = _mixture(far)
     if not -math.inf < phi < math.inf:
         raise ValueError(f"entropy function must be finite, got {phi!r}")
-    return _temperature_from_phi(phi, mixture, T_MIN * math.exp(min(phi / mixture[3], 30.0)))
+    if phi < 0.0:
+        return _check_temperature(T_MIN * math.exp(phi / mixture[3]))
+    start = T_MIN * math.exp(min(phi / mixture[3], 30.0))
+    return _solve(phi, mixture, start, True, "entropy function")
 
 
 def isentropic_temperature(t1: float, pressure_ratio: float, far: float) -> float:
@@ -387,37 +336,47 @@ def polytropic_temperature(t1: float, pressure_ratio: float, efficiency: float,
 
 
 def _polytropic(t1, pressure_ratio, efficiency, far):
-    t = _check_temperature(t1)
     if not 0.0 < pressure_ratio < math.inf:
         raise ValueError(f"pressure ratio must be positive and finite, got {pressure_ratio!r}")
-    mixture = _MIXTURES.get(far) or _mixture(far)
+    phi1 = entropy_function(t1, far)
+    mixture = _mixture(far)
     log_pr = math.log(pressure_ratio)
     d_phi = mixture[2] * log_pr / efficiency if log_pr > 0.0 else mixture[2] * log_pr * efficiency
-    phi1, cp1 = _phi_cp(t, mixture)
-    return _temperature_from_phi(phi1 + d_phi, mixture, t * math.exp(d_phi / cp1))
-
-
-def _temperature_from_phi(target, mixture, guess):
-    """T with phi(T) = target by Newton from ``guess`` (exact for constant cp)."""
-    low, high, _r, cp_min, _slope = mixture
+    target = phi1 + d_phi
     if target < 0.0:
-        return _check_temperature(T_MIN * math.exp(target / cp_min))
-    t = min(max(guess, T_MIN), T_LIMIT)
+        return _check_temperature(T_MIN * math.exp(target / mixture[3]))
+    # start: exact for cp constant at its value at t1
+    return _solve(target, mixture, t1 * math.exp(d_phi / cp(t1, far)), True, "entropy function")
+
+
+def _solve(target, mixture, t, entropy, what):
+    """T in [T_MIN, T_LIMIT] with h(T) = target, or phi(T) if ``entropy``; target >= 0.
+
+    Newton from t >= T_MIN; it stops after a step below _NEWTON_STEP_TOLERANCE.
+    """
+    low, high = mixture[0], mixture[1]
+    if t > T_LIMIT:
+        t = T_LIMIT
     for _ in range(_NEWTON_ITERATIONS):
         c = low if t < _T_MID else high
-        phi = c[11] * math.log(t) + t * (c[12] + t * (c[13] + t * (c[14] + t * c[15]))) + c[16]
-        step = (phi - target) * t / (c[0] + t * (c[1] + t * (c[2] + t * (c[3] + t * c[4]))))
+        cp_t = c[0] + t * (c[1] + t * (c[2] + t * (c[3] + t * c[4])))
+        if entropy:
+            step = (c[11] * math.log(t) + t * (c[12] + t * (c[13] + t * (c[14] + t * c[15])))
+                    + c[16] - target) * t / cp_t
+        else:
+            step = (t * (c[5] + t * (c[6] + t * (c[7] + t * (c[8] + t * c[9])))) + c[10]
+                    - target) / cp_t
         t_new = t - step
         if t_new < T_MIN:
-            t_new = 0.5 * (t + T_MIN)
+            t_new = T_MIN
         elif t_new > T_LIMIT:
             if t == T_LIMIT:
                 break
             t_new = T_LIMIT
-        if abs(t_new - t) < _NEWTON_STEP_TOLERANCE:
+        if abs(step) < _NEWTON_STEP_TOLERANCE:
             return t_new
         t = t_new
-    raise ValueError(f"no temperature up to {T_LIMIT:g} K has entropy function {target!r}")
+    raise ValueError(f"no temperature up to {T_LIMIT:g} K has {what} {target!r}")
 
 
 # --------------------------------------------------------------------------------------
@@ -425,10 +384,15 @@ def _temperature_from_phi(target, mixture, guess):
 
 # Enthalpy (from T_MIN) at the heating value's reference temperature of the products of 1 kg
 # of fuel burnt (CO2 + H2O - O2) and of 1 kg carried unburnt, J/kg of fuel
-_H_BURNT_REFERENCE = (_enthalpy_air_basis(HEATING_VALUE_REFERENCE_TEMPERATURE, 1.0, 0.0)
-                      - _enthalpy_air_basis(HEATING_VALUE_REFERENCE_TEMPERATURE, 0.0, 0.0))
-_H_UNBURNT_REFERENCE = (_enthalpy_air_basis(HEATING_VALUE_REFERENCE_TEMPERATURE, 1.0, 1.0)
-                        - _enthalpy_air_basis(HEATING_VALUE_REFERENCE_TEMPERATURE, 1.0, 0.0))
+_H_BURNT_REFERENCE = _component_enthalpy(_BURNT, HEATING_VALUE_REFERENCE_TEMPERATURE)
+_H_UNBURNT_REFERENCE = _component_enthalpy(_UNBURNT, HEATING_VALUE_REFERENCE_TEMPERATURE)
+
+
+def _check_combustor(efficiency, heating_value):
+    if not 0.0 < efficiency <= 1.0:
+        raise ValueError(f"combustion efficiency must be in (0, 1], got {efficiency!r}")
+    if not 0.0 <= heating_value < math.inf:
+        raise ValueError(f"fuel heating value must be >= 0 and finite, got {heating_value!r}")
 
 
 def combustor_exit_enthalpy(h_in: float, far_in: float, far_out: float, efficiency: float,
@@ -439,7 +403,7 @@ def combustor_exit_enthalpy(h_in: float, far_in: float, far_out: float, efficien
     ``far_out`` (both per kg of dry air, so fuel flow = (far_out - far_in) x dry-air flow
     = (far_out - far_in) W_in / (1 + far_in)). Balance per kg of dry air:
 
-        (1 + far_out) h_out = (1 + far_in) h_in + eta Q dfar + dfar_b H_b(T_ref) + dfar_u H_u(T_ref)
+        (1 + far_out) h_out = (1 + far_in) h_in + eta Q dfar_b + dfar_b H_b(T_ref) + dfar_u H_u(T_ref)
 
     i.e. the book's (W1 + Wf) h02 = W1 h01 + eta Wf hf plus the enthalpy (from T_MIN) that
     the change of composition carries at the temperature T_ref = 298.15 K at which the
@@ -447,20 +411,17 @@ def combustor_exit_enthalpy(h_in: float, far_in: float, far_out: float, efficien
     dfar_u fuel beyond stoichiometric, carried unburnt, releasing nothing). The fuel enters
     at T_ref. Without that term h would depend on the datum T_MIN (about 0.4 % of Q).
     """
-    if not 0.0 < efficiency <= 1.0:
-        raise ValueError(f"combustion efficiency must be in (0, 1], got {efficiency!r}")
-    if not 0.0 <= heating_value < math.inf:
-        raise ValueError(f"fuel heating value must be >= 0 and finite, got {heating_value!r}")
-    if not math.isfinite(h_in):
+    _check_combustor(efficiency, heating_value)
+    if not -math.inf < h_in < math.inf:
         raise ValueError(f"inlet enthalpy must be finite, got {h_in!r}")
     burnt_in, unburnt_in = _weights(far_in)
     burnt_out, unburnt_out = _weights(far_out)
+    if far_out < far_in:
+        raise ValueError(f"combustor: far_out ({far_out!r}) must not be below far_in ({far_in!r})")
     d_burnt = burnt_out - burnt_in
     d_unburnt = unburnt_out - unburnt_in
-    if d_burnt < 0.0 or d_unburnt < 0.0:
-        raise ValueError(f"combustor: far_out ({far_out!r}) must not be below far_in ({far_in!r})")
-    return ((1.0 + far_in) * h_in + efficiency * heating_value * d_burnt
-            + d_burnt * _H_BURNT_REFERENCE + d_unburnt * _H_UNBURNT_REFERENCE) / (1.0 + far_out)
+    return ((1.0 + far_in) * h_in + d_burnt * (efficiency * heating_value + _H_BURNT_REFERENCE)
+            + d_unburnt * _H_UNBURNT_REFERENCE) / (1.0 + far_out)
 
 
 def combustion_temperature(t_in: float, far_added: float, efficiency: float,
@@ -479,27 +440,19 @@ def combustion_far(t_in: float, t_out: float, efficiency: float, heating_value: 
     side) and returns far_out - far_in. Raises ValueError if t_out < t_in or t_out is
     beyond what the oxygen left can give (stoichiometric limit).
     """
-    _check_temperature(t_out)
-    if not 0.0 < efficiency <= 1.0:
-        raise ValueError(f"combustion efficiency must be in (0, 1], got {efficiency!r}")
-    if not 0.0 < heating_value < math.inf:
-        raise ValueError(f"fuel heating value must be > 0 and finite, got {heating_value!r}")
-    burnt_in, unburnt_in = _weights(far_in)
+    _check_combustor(efficiency, heating_value)
     if t_out < t_in:
         raise ValueError(f"combustor exit temperature {t_out!r} K is below inlet {t_in!r} K")
-    # Per kg of dry air: H(t_out, far_in) + d (H_b(t_out) - H_b(T_ref) - eta Q) = H(t_in, far_in)
-    rise = (_enthalpy_air_basis(t_out, burnt_in, unburnt_in)
-            - _enthalpy_air_basis(t_in, burnt_in, unburnt_in))
-    per_fuel = (efficiency * heating_value
-                - (_enthalpy_air_basis(t_out, 1.0, 0.0) - _enthalpy_air_basis(t_out, 0.0, 0.0))
+    # Per kg of dry air: (1 + far_in)(h(t_out) - h(t_in)) = d (eta Q - H_b(t_out) + H_b(T_ref))
+    rise = (1.0 + far_in) * (enthalpy(t_out, far_in) - enthalpy(t_in, far_in))
+    if rise == 0.0:
+        return 0.0
+    per_fuel = (efficiency * heating_value - _component_enthalpy(_BURNT, t_out)
                 + _H_BURNT_REFERENCE)
-    added = rise / per_fuel if per_fuel > 0.0 else math.inf
-    if unburnt_in > 0.0 or far_in + added > FAR_STOICHIOMETRIC:
-        if rise == 0.0:
-            return 0.0
+    if not per_fuel > 0.0 or far_in + rise / per_fuel > FAR_STOICHIOMETRIC:
         raise ValueError(f"combustor exit temperature {t_out!r} K needs more fuel than the "
                          f"oxygen can burn (stoichiometric fuel/air ratio {FAR_STOICHIOMETRIC:.5f})")
-    return added
+    return rise / per_fuel
 
 
 def dissociation_boundary(pressure: float) -> float:
@@ -510,20 +463,18 @@ def dissociation_boundary(pressure: float) -> float:
 
 
 def dissociation_warning(temperature: float, pressure: float) -> bool:
-    """True when (T, P) is beyond Pelton's boundary, where dissociation is not negligible (5.124)."""
+    """True when (T, P) is not below Pelton's boundary, where dissociation matters (5.124)."""
     return _check_temperature(temperature) >= dissociation_boundary(pressure)
 
 
 def mass_fractions(far: float) -> dict[str, float]:
     """Species mass fractions of the mixture (for tests and reports, not the hot path)."""
     burnt, unburnt = _weights(far)
-    fractions = dict.fromkeys(_DATA["species_mu"], 0.0)
-    for name, mass in _DATA["air_mass_fractions"].items():
-        fractions[name] += mass
-    for name, mass in _DATA["burnt_mass_change"].items():
-        fractions[name] += burnt * mass
-    fractions[_DATA["unburnt_species"]] += unburnt
-    return {name: mass / (1.0 + far) for name, mass in fractions.items() if mass != 0.0}
+    air, change = _DATA["air_mass_fractions"], _DATA["burnt_mass_change"]
+    masses = {name: air.get(name, 0.0) + burnt * change.get(name, 0.0)
+              + (unburnt if name == _DATA["unburnt_species"] else 0.0)
+              for name in _DATA["species_mu"]}
+    return {name: mass / (1.0 + far) for name, mass in masses.items() if mass != 0.0}
 
 
 def mole_fractions(far: float) -> dict[str, float]:

@@ -46,6 +46,12 @@ GRI = ct.Solution("gri30.yaml")
 NASA = _nasa_gas()
 
 
+@pytest.fixture(autouse=True)
+def _empty_coefficient_cache():
+    # every test builds the coefficient sets it uses, so none depends on what ran before
+    gas._MIXTURES.clear()
+
+
 def _set(solution, temperature, far, pressure=PRESSURE, rename=None):
     fractions = {}
     for name, value in gas.mole_fractions(far).items():
@@ -244,7 +250,8 @@ def test_isentropic_temperature_of_a_calorically_perfect_band_by_hand():
 
 
 @pytest.mark.parametrize("t1, ratio, efficiency, far", [
-    (288.15, 8.0, 0.9, 0.0), (700.0, 3.0, 0.88, 0.0), (1500.0, 0.2, 0.9, 0.03)])
+    (288.15, 8.0, 0.9, 0.0), (700.0, 3.0, 0.88, 0.0), (400.0, 2.0, 0.85, 0.0),
+    (1500.0, 0.2, 0.9, 0.03)])
 def test_polytropic_temperature_matches_small_stages_in_cantera(t1, ratio, efficiency, far):
     # Polytropic efficiency is the efficiency of each infinitesimal stage: march 400 stages,
     # each an isentropic SP step whose enthalpy change is divided (compression) or multiplied
@@ -280,6 +287,9 @@ def test_polytropic_temperature_satisfies_its_definition_by_quadrature():
         pytest.approx(0.9 * gas.gas_constant(0.03) * math.log(0.2), rel=1e-9)
     assert t_exp > gas.isentropic_temperature(1500.0, 0.2, 0.03)
     assert gas.polytropic_temperature(500.0, 1.0, 0.8, 0.0) == pytest.approx(500.0, abs=1e-9)
+    # eta = 1 is the isentropic process
+    assert gas.polytropic_temperature(500.0, 3.0, 1.0, 0.0) == \
+        gas.isentropic_temperature(500.0, 3.0, 0.0)
 
 
 # --------------------------------------------------------------------------------------
@@ -325,13 +335,14 @@ def _cantera_flame_temperature(solution_at, t_in, far, efficiency, heating_value
     The fuel's absolute enthalpy at 298.15 K follows from its heating value: burning 1 kg
     at 298.15 K releases Q, so h_fuel = Q + (h of its products - h of the O2 it takes).
     Energy: h_air(t_in) + far (eta Q + h_products-of-fuel(298.15)) = (1 + far) h(T_out).
+    Fuel beyond stoichiometric releases nothing and is carried as vapour from 298.15 K.
     """
     t_ref = gas.HEATING_VALUE_REFERENCE_TEMPERATURE
     air = solution_at(t_in, 0.0).enthalpy_mass
     products_ref = solution_at(t_ref, far).enthalpy_mass * (1 + far)
     air_ref = solution_at(t_ref, 0.0).enthalpy_mass
-    fuel_products_ref = (products_ref - air_ref) / far
-    target = (air + far * (efficiency * heating_value + fuel_products_ref)) / (1 + far)
+    burnt = min(far, gas.FAR_STOICHIOMETRIC)
+    target = (air + burnt * efficiency * heating_value + products_ref - air_ref) / (1 + far)
     reference = solution_at(t_ref, far)
     reference.HP = target, PRESSURE
     return reference.T
@@ -350,14 +361,41 @@ def test_combustion_temperature_matches_cantera_absolute_enthalpies(t_in, far):
     assert gas.combustion_far(t_in, mine, eta, q) == pytest.approx(far, rel=1e-9)
 
 
-def test_combustion_in_stages_equals_combustion_at_once():
-    # reheat: burning 0.01 then 0.015 gives the same exit state as 0.025 at once
-    q, eta = 43.0e6, 1.0
-    t_first = gas.combustion_temperature(700.0, 0.01, eta, q)
-    t_second = gas.combustion_temperature(t_first, 0.015, eta, q, far_in=0.01)
-    assert t_second == pytest.approx(gas.combustion_temperature(700.0, 0.025, eta, q), abs=1e-6)
-    assert gas.combustion_far(t_first, t_second, eta, q, far_in=0.01) == \
-        pytest.approx(0.015, rel=1e-9)
+@pytest.mark.parametrize("t_in, far, q", [(700.0, 0.08, 43.1e6), (800.0, 0.02, 0.0)])
+def test_rich_and_heatless_combustion_match_cantera_on_the_same_data(t_in, far, q):
+    # rich: the fuel beyond stoichiometric is carried as Jet-A(g) vapour (not in gri30);
+    # Q = 0: the fuel's products at 298.15 K only mix with the air and cool it
+    mine = gas.combustion_temperature(t_in, far, 1.0, q)
+    assert mine == pytest.approx(_cantera_flame_temperature(_nasa, t_in, far, 1.0, q), abs=0.05)
+    if q == 0.0:
+        assert 770.0 < mine < 800.0
+
+
+@pytest.mark.parametrize("first, second", [(0.01, 0.015), (0.05, 0.03), (0.08, 0.01)])
+def test_combustion_in_stages_equals_combustion_at_once(first, second):
+    # reheat: burning `first` then `second` gives the same exit state as both at once, lean,
+    # across stoichiometric and rich to richer (no oxygen left: nothing burns)
+    q, eta = 43.0e6, 0.98
+    t_first = gas.combustion_temperature(700.0, first, eta, q)
+    t_second = gas.combustion_temperature(t_first, second, eta, q, far_in=first)
+    assert t_second == pytest.approx(gas.combustion_temperature(700.0, first + second, eta, q),
+                                     abs=1e-6)
+    if first + second <= gas.FAR_STOICHIOMETRIC:
+        assert gas.combustion_far(t_first, t_second, eta, q, far_in=first) == \
+            pytest.approx(second, rel=1e-9)
+
+
+def test_no_fuel_no_change():
+    h = gas.enthalpy(900.0, 0.03)
+    assert gas.combustor_exit_enthalpy(h, 0.03, 0.03, 0.99, 43e6) == pytest.approx(h, rel=1e-15)
+    assert gas.combustion_far(900.0, 900.0, 0.99, 43e6, far_in=0.08) == 0.0
+
+
+def test_combustion_below_t_min_uses_the_constant_cp_extension():
+    # 150 K air with a little fuel ends below 200 K, where cp is held at cp(T_MIN) (5.112)
+    t_out = gas.combustion_temperature(150.0, 0.0008, 1.0, 43e6)
+    assert t_out < gas.T_MIN
+    assert gas.combustion_far(150.0, t_out, 1.0, 43e6) == pytest.approx(0.0008, rel=1e-9)
 
 
 def test_combustor_balance_in_the_textbook_mean_cp_form():
@@ -385,6 +423,10 @@ def test_combustion_limits():
         gas.combustor_exit_enthalpy(1e5, 0.0, 0.02, 1.5, 43e6)
     with pytest.raises(ValueError, match="far_out"):
         gas.combustor_exit_enthalpy(1e5, 0.03, 0.02, 1.0, 43e6)
+    with pytest.raises(ValueError, match="oxygen"):
+        gas.combustion_far(900.0, 950.0, 0.99, 43e6, far_in=0.08)   # rich already
+    with pytest.raises(ValueError, match="oxygen"):
+        gas.combustion_far(800.0, 801.0, 1.0, 0.5)   # 0.5 J/kg cannot heat anything
     # rich: fuel beyond stoichiometric burns nothing, so the exit is cooler than at stoichiometric
     t_stoich = gas.combustion_temperature(700.0, gas.FAR_STOICHIOMETRIC, 1.0, 43e6)
     assert gas.combustion_temperature(700.0, 0.09, 1.0, 43e6) < t_stoich
@@ -398,6 +440,9 @@ def test_dissociation_boundary_by_hand():
     assert gas.dissociation_boundary(1.0e5) == pytest.approx(1667.0, abs=1e-9)
     assert gas.dissociation_boundary(1.0e6) == pytest.approx(1768.0, abs=1e-9)
     assert gas.dissociation_boundary(40.0e5) == pytest.approx(1828.808, abs=1e-3)
+    assert gas.dissociation_boundary(0.5) == pytest.approx(1667.0 + 101.0 * math.log10(5e-6),
+                                                           rel=1e-12)
+    assert gas.dissociation_warning(1667.0, 1.0e5)        # on the boundary: not "T < ..."
     assert not gas.dissociation_warning(1767.9, 1.0e6)
     assert gas.dissociation_warning(1768.1, 1.0e6)
     assert not gas.dissociation_warning(1600.0, 0.5e5)   # Figure 5.16: left of the curve
@@ -421,6 +466,24 @@ def test_dissociation_boundary_by_hand():
     (lambda: gas.polytropic_temperature(300.0, 2.0, 0.0, 0.0), "efficiency"),
     (lambda: gas.dissociation_warning(1500.0, 0.0), "pressure"),
     (lambda: gas.combustion_far(300.0, 1500.0, 0.99, math.nan), "heating value"),
+    (lambda: gas.combustion_far(300.0, 1500.0, 0.99, math.inf), "heating value"),
+    (lambda: gas.combustion_far(300.0, 1500.0, 1.5, 43e6), "efficiency"),
+    (lambda: gas.combustor_exit_enthalpy(1e5, 0.0, 0.02, 0.0, 43e6), "efficiency"),
+    (lambda: gas.combustor_exit_enthalpy(1e5, 0.0, 0.02, 1.0, math.inf), "heating value"),
+    (lambda: gas.combustor_exit_enthalpy(1e5, 0.0, 0.02, 1.0, -1.0), "heating value"),
+    (lambda: gas.combustor_exit_enthalpy(math.inf, 0.0, 0.02, 1.0, 43e6), "inlet enthalpy"),
+    (lambda: gas.combustor_exit_enthalpy(-math.inf, 0.0, 0.02, 1.0, 43e6), "inlet enthalpy"),
+    (lambda: gas.temperature_from_enthalpy(math.inf, 0.0), "enthalpy"),
+    (lambda: gas.temperature_from_enthalpy(-math.inf, 0.0), "enthalpy"),
+    (lambda: gas.temperature_from_entropy_function(-math.inf, 0.0), "entropy"),
+    (lambda: gas.temperature_from_entropy_function(1e9, 0.0), "entropy function"),
+    (lambda: gas.temperature_from_entropy_function(-1e9, 0.0), "temperature"),
+    (lambda: gas.isentropic_temperature(300.0, math.inf, 0.0), "pressure ratio"),
+    (lambda: gas.isentropic_temperature(5000.0, 1e30, 0.0), "entropy function"),
+    (lambda: gas.polytropic_temperature(300.0, 2.0, 1.5, 0.0), "efficiency"),
+    (lambda: gas.dissociation_boundary(math.inf), "pressure"),
+    (lambda: gas.mean_molecular_mass(-1.0), "fuel/air ratio"),
+    (lambda: gas.entropy_function(0.0, 0.0), "temperature"),
 ])
 def test_bad_input_is_refused_with_the_quantity_named(call, word):
     with pytest.raises(ValueError, match=word):
@@ -477,11 +540,16 @@ def _broken_data(tmp_path, change):
 
 
 @pytest.mark.parametrize("change, words", [
-    (lambda d: d["air"]["mole_fractions"].update(Xe=1e-6), "unknown species 'Xe'"),
-    (lambda d: d["fuel"].update(unburnt_species="C8H18"), "unknown species 'C8H18'"),
+    (lambda d: d["air"]["mole_fractions"].update(Xe=1e-6),
+     "air.mole_fractions names unknown species 'Xe'"),
+    (lambda d: d["fuel"].update(unburnt_species="C8H18"),
+     "fuel.unburnt_species names unknown species 'C8H18'"),
+    (lambda d: d["fuel"]["products_per_mole"].update(CO=1.0),
+     "fuel.products_per_mole names unknown species 'CO'"),
     (lambda d: d["fuel"]["products_per_mole"].update(N2=-0.1), "exactly one species"),
     (lambda d: d["species"]["CO2"].update(low=[1.0, 2.0]), "species CO2: 7 coefficients"),
-    (lambda d: d["species"]["Ne"].update(molecular_mass=0.0), "species Ne: 7 coefficients"),
+    (lambda d: d["species"]["Ne"].update(molecular_mass=0.0),
+     "species Ne: 7 coefficients per range and a positive molecular_mass are required"),
     (lambda d: d["species"]["O2"].pop("high"), "species O2: KeyError"),
     (lambda d: d["species"]["Ar"].update(temperature_ranges=[200.0, 1200.0, 6000.0]),
      "one middle temperature"),
@@ -499,3 +567,13 @@ def test_the_data_file_written_back_unchanged_loads_to_the_same_values(tmp_path)
     loaded = gas._load(_broken_data(tmp_path, lambda d: None))
     assert loaded["components"] == (gas._AIR, gas._BURNT, gas._UNBURNT)
     assert loaded["far_stoichiometric"] == gas.FAR_STOICHIOMETRIC
+
+
+def test_unusual_but_valid_data_loads(tmp_path):
+    # a product of zero or fractional moles is not an oxidiser; a light species is allowed
+    def change(document):
+        document["fuel"]["products_per_mole"].update(Ar=0.0, Ne=0.5)
+        document["species"]["Ne"]["molecular_mass"] = 0.9
+    loaded = gas._load(_broken_data(tmp_path, change))
+    # mu(fuel) = 44.0098 + 18.01528 - 1.5 x 31.9988 + 0.5 x 0.9 from the balance
+    assert loaded["fuel_mu"] == pytest.approx(14.02688 + 0.45, rel=1e-9)
