@@ -77,6 +77,14 @@ def test_defaults_of_the_data_format():
         ROOT, arm(label="ARM", group="wing")]))
     assert (named.name, named.description) == ("n", "d")
     assert (named.component("arm").label, named.component("arm").group) == ("ARM", "wing")
+    nameless = arm(elastic=[dict(axis="ry", stiffness=1.0)])
+    del nameless["name"]
+    with pytest.raises(StructureDataError, match="^a component has no name$"):
+        structure_from_dict(dict(component=[ROOT, nameless]))
+    unnamed = structure_from_dict(dict(component=[ROOT, arm(elastic=[dict(axis="ry", stiffness=1.0)],
+                                                            rotations=[["y", 0.1]])]))
+    assert unnamed.name == "" and unnamed.component("arm").elastic[0].name == "ry"
+    assert unnamed.component("arm").rotations == (("y", 0.1),)
     shipped = load_structure("three_component")
     assert shipped.source.endswith("three_component.toml") and shipped.name == "three_component"
     assert shipped.dof_names()[0] == "body.z"
@@ -90,14 +98,16 @@ def test_components_keep_file_order_with_parents_first():
     with pytest.raises(StructureDataError, match=r"\['a', 'b'\] do not hang from the root"):
         structure_from_dict(dict(component=[ROOT, arm(name="a", parent="b"),
                                             arm(name="b", parent="a")]))
-    with pytest.raises(StructureDataError, match="component 'root': the root body is rigid"):
+    with pytest.raises(StructureDataError, match="component 'root': the root body is rigid; it has no elastic DOFs$"):
         structure_from_dict(dict(component=[dict(ROOT, elastic=arm()["elastic"])]))
     with pytest.raises(StructureDataError, match="exactly one root"):
         structure_from_dict({})
 
 
 @pytest.mark.parametrize("edit, message", [
-    (dict(name=""), "a component has no name"),
+    (dict(name=""), "^a component has no name$"),
+    (dict(inertia=None), r"'inertia' must be \[ixx, iyy, izz\] or \[ixx, iyy, izz, ixy, ixz, iyz\], finite, kg.m2$"),
+    (dict(position=[0.0, 1.0]), "^component 'arm': 'position' must be three finite numbers"),
     (dict(mass="heavy"), "component 'arm': 'mass' must be a number"),
     (dict(mass=float("inf")), "component 'arm': 'mass' must be finite"),
     (dict(inertia=[1.0, 2.0]), r"component 'arm': 'inertia' must be \[ixx, iyy, izz\]"),
@@ -113,10 +123,12 @@ def test_components_keep_file_order_with_parents_first():
     (dict(elastic=[]), r"at least one elastic DOF \(else it belongs to its parent\)"),
     (dict(cg=[0.0, 1.0]), "component 'arm': 'cg' must be three finite numbers"),
     (dict(inertia=[0.0, 5.0, 5.0]), "mass data not positive definite"),
-    (dict(inertia=[12.1, 5.0, 7.0]), "triangle inequalities"),
+    (dict(inertia=[12.1, 5.0, 7.0]), "principal moments positive and obeying the triangle inequalities$"),
 ])
 def test_component_data_refused_with_its_name(edit, message):
     component = arm(**edit)
+    if component.get("inertia", 0) is None:
+        del component["inertia"]
     with pytest.raises(StructureDataError, match=message):
         structure_from_dict(dict(component=[ROOT, component]))
 
@@ -153,6 +165,12 @@ def test_loads_and_outputs_read_their_vectors():
     bad["output"][0]["point"] = [1.0]
     with pytest.raises(StructureDataError, match="output 'tip': 'point' must be three"):
         structure_from_dict(bad)
+    for table, key in (("load", "moment"), ("output", "translation"), ("output", "rotation")):
+        bad = copy.deepcopy(document)
+        bad[table][0][key] = [1.0]
+        where = "load of input 'push'" if table == "load" else "output 'tip'"
+        with pytest.raises(StructureDataError, match=f"^{where}: '{key}' must be three"):
+            structure_from_dict(bad)
     bad = copy.deepcopy(document)
     bad["load"][0]["force"] = "up"
     with pytest.raises(StructureDataError, match="load of input 'push': 'force'"):
@@ -193,7 +211,7 @@ def test_eigenproblem_edges():
     m = np.eye(2)
     soft = normal_modes(m, np.diag([0.0, 1e-13]), 1)           # a very soft, still elastic
     assert soft.omega2.tolist() == [0.0, pytest.approx(1e-13)] and soft.rigid_count == 1
-    with pytest.raises(ModesError, match="a mechanism"):
+    with pytest.raises(ModesError, match="a mechanism or an inconsistent structure$"):
         normal_modes(m, np.diag([0.0, 0.0]), 1)
     with pytest.raises(ModesError, match="damping_ratio"):
         normal_modes(m, np.diag([0.0, 1.0]), 1, damping_ratio=1.0)
@@ -222,3 +240,20 @@ def test_mode_names_from_strain_energy_and_mirror_symmetry():
     _, _, planar = structure_modes(three)
     assert symmetry(three, planar.shapes[:, 2]) == pytest.approx(1.0)  # all on the centreline
     assert mode_name(three, planar, 2) in ("symmetric side component pitch",)
+
+
+def test_a_broken_file_is_refused_naming_file_and_component(tmp_path):
+    path = tmp_path / "mine.toml"
+    path.write_text('''[[component]]
+name = "root"
+mass = 1.0
+inertia = [1.0, 1.0, 1.0]
+[[component]]
+name = "wing"
+parent = "root"
+mass = 1.0
+inertia = [1.0, 1.0, 1.0]
+elastic = [{ name = "bending", axis = "rx", stiffness = -5.0 }]
+''')
+    with pytest.raises(StructureDataError, match="^structure file mine.toml: component 'wing'"):
+        load_structure(path)
