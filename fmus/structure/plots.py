@@ -55,10 +55,13 @@ def mode_shapes_figure(structure: Structure, shapes, titles, path: Path, size=2.
                       else "k", lw=1.0)
         if shape is not None:
             couplings, poses = coupling_matrices(structure), structure.poses()
-            largest = max(np.abs((point_transformation(structure, structure.components[k].name,
-                                                       p, couplings, poses) @ shape)[:3]).max()
-                          for k, pts in segments for p in pts)
-            for points in _deflected(structure, segments, shape, size / largest):
+            moves = np.array([(point_transformation(structure, structure.components[k].name, p,
+                                                    couplings, poses) @ shape)[:3]
+                              for k, pts in segments for p in pts])
+            largest = np.abs(moves).max()
+            z = moves[:, 2][np.abs(moves[:, 2]).argmax()]
+            scale = size / largest * (-1.0 if z > 0 else 1.0)   # the largest heave drawn up
+            for points in _deflected(structure, segments, shape, scale):
                 axes.plot(points[:, 0], points[:, 1], -points[:, 2], color="tab:blue", lw=1.6)
         axes.set_title(title, fontsize=10)
         axes.set_xlabel("x (m)")
