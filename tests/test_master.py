@@ -257,3 +257,48 @@ def test_non_real_connections_are_refused_before_instantiation(built):
     system.components["m1"].connectors["x"] = Connector("x", "output", "Integer")
     with pytest.raises(SystemDefinitionError, match="m1.x is Integer; this master couples Real signals only"):
         Master(system)
+
+
+def test_iterative_coupling_with_a_multirate_component_is_second_order(built):
+    # m2 takes 2 sub-steps per macro step, its inputs following the trapezoid of the
+    # iterated end values at each sub-step's middle
+    coarse, _ = run_error(built, 0.02, divisor=2, algorithm="iterative")
+    fine, report = run_error(built, 0.01, divisor=2, algorithm="iterative")
+    assert math.log2(coarse / fine) == pytest.approx(2.0, abs=0.25)
+    assert fine < 7e-4                                   # measured 6.2e-4 (6.8e-4 single rate)
+    # the inputs used (mean over the sub-steps) are the trapezoidal mean of the converged
+    # sources: the estimate is at the iteration tolerance, not at the coupling error
+    for connection in report["coupling_error"]["per_connection"].values():
+        assert connection["max"] < 1e-8
+
+
+def test_an_iteration_cut_short_is_counted_unconverged(built):
+    _, report = run_error(built, 0.01, algorithm="iterative", max_iterations=1)
+    assert report["unconverged_steps"] == 200 and report["iterations"] == 200
+
+
+def test_coupling_error_statistics_by_hand_across_blocks():
+    # three steps of two connections, flushed in blocks of two: max, RMS, magnitude, steps
+    estimate = CouplingError(["a", "b"], atol=1e-3, rtol=0.1, block=2)
+    estimate.start(np.array([1.0, -2.0]))
+    sources = [np.array([3.0, 0.0]), np.array([-1.0, 4.0]), np.array([0.0, 1.0])]
+    used = [np.array([1.5, -1.0]), np.array([1.0, 3.0]), np.array([-1.0, 2.0])]
+    for u, g in zip(used, sources):
+        estimate.record(u, g)
+    # means of the sources (2, -1), (1, 2), (-0.5, 2.5): errors |used - mean| are
+    # (0.5, 0), (0, 1), (0.5, 0.5); magnitudes so far 3 and 4 from the second step on
+    summary = estimate.summary()
+    assert summary["steps"] == 3
+    a, b = summary["per_connection"]["a"], summary["per_connection"]["b"]
+    assert (a["max"], b["max"]) == (0.5, 1.0)
+    assert a["rms"] == pytest.approx(math.sqrt(0.5 / 3), rel=1e-15)
+    assert b["rms"] == pytest.approx(math.sqrt(1.25 / 3), rel=1e-15)
+    assert (a["magnitude"], b["magnitude"]) == (3.0, 4.0)
+    assert summary["worst_connection"] == "b"
+    # the largest scaled error: b's 1 at step 2 over 1e-3 + 0.1 x 4 (a's 0.5 / 0.301 is less)
+    assert summary["max_scaled"] == pytest.approx(1.0 / (1e-3 + 0.4), rel=1e-12)
+    empty = CouplingError([], atol=1e-6, rtol=1e-3)
+    empty.start(np.zeros(0))
+    assert empty.scaled(np.zeros(0), np.zeros(0), np.zeros(0)) == 0.0
+    empty.record(np.zeros(0), np.zeros(0))
+    assert empty.summary()["worst_connection"] is None and empty.summary()["steps"] == 1
