@@ -263,7 +263,8 @@ def test_heights_of_many_volumes_hold_those_volumes():
     tank = random_tank(np.random.default_rng(21))
     up = fuel_plane.up_direction((0.3, -0.2, -1.0))
     capacity = tetrahedra.polyhedron(tank.vertices, tank.faces).mass
-    volumes = np.linspace(0.0, capacity, 17)
+    # tiny volumes too: they fall in the lowest bracket (a corner wedge)
+    volumes = np.concatenate([[0.0, 1e-6 * capacity, 1e-3 * capacity], np.linspace(0.0, capacity, 17)[1:]])
     heights = fuel_plane.heights_of_volumes(tank, up, volumes, capacity)
     levels = tank.vertices @ up
     assert heights[0] == levels.min() and heights[-1] == levels.max()

@@ -111,6 +111,14 @@ def test_density_at_15c_lies_in_the_specification_range(number, low, high):
     assert low <= density.density(number, 288.15) <= high
 
 
+def test_density_fits_are_the_documented_lines():
+    # rho_15 and slope of each grade as fmus/fuel/density.py documents them
+    for number, (rho15, slope) in {1: (762.0, -0.78), 2: (818.0, -0.70), 3: (804.0, -0.72),
+                                   4: (804.0, -0.72), 5: (762.0, -0.78)}.items():
+        assert density.density(number, 288.15) == rho15
+        assert density.density(number, 238.15) == pytest.approx(rho15 - 50.0 * slope, abs=1e-9)
+
+
 def test_density_falls_with_temperature_at_the_kerosene_expansion_rate():
     # volumetric expansion of kerosene about 0.00085-0.00100 per K near 15 degC
     for number in density.GRADES:
@@ -234,3 +242,51 @@ def test_fill_accepts_a_rounding_excess_and_names_the_capacity_when_refusing():
     fill_in_order(DATA.tanks, DATA.stages(), capacity + 1e-6, RHO)     # rounding: accepted
     with pytest.raises(ValueError, match=f"\\({capacity:.1f} kg at 804.0 kg/m3\\)"):
         fill_in_order(DATA.tanks, DATA.stages(), capacity + 1.0, RHO)
+
+
+def test_a_new_system_is_empty_and_feeds_nothing():
+    system = FuelSystem(DATA)
+    assert system.total == 0.0 and system.burnt == 0.0
+    assert system.unusable == [0.0] * 7
+    assert not system.can_feed(1) and not system.can_feed(2, crossfeed=True)
+
+
+def test_small_demands_are_delivered_exactly():
+    system = FuelSystem(DATA)
+    system.fill(25000.0, RHO)
+    # 20 ms of cruise: 0.012 and 0.008 kg, drawn from tanks holding 9 t each
+    assert system.draw([0.012, 0.008]) == [0.012, 0.008]
+    assert system.supply([0.012, 0.008], [0.012, 0.008]) == [1.0, 1.0]
+
+
+def test_two_partial_stages_in_one_step_add_up():
+    system = FuelSystem(DATA)
+    empty = {name: 0.0 for name in DATA.tanks}
+    trapped = {n: 0.005 * RHO * DATA.tanks[n].capacity for n in ("t5", "t4")}
+    system.load({**empty, "t5": trapped["t5"] + 10.0, "t4": trapped["t4"] + 5.0}, RHO)
+    delivered = system.draw([30.0, 0.0])
+    assert delivered[0] == pytest.approx(15.0, rel=1e-12)
+    assert system.supply([30.0, 0.0], delivered) == pytest.approx([0.5, 0.0])
+
+
+def test_supply_and_feed_with_less_than_a_kilogram():
+    system = FuelSystem(DATA)
+    empty = {name: 0.0 for name in DATA.tanks}
+    system.load({**empty, "t2l": 0.005 * RHO * DATA.tanks["t2l"].capacity + 0.5}, RHO)
+    assert system.can_feed(1) and not system.can_feed(2)       # no crossfeed by default
+    assert system.supply([0.5, 0.0], [0.25, 0.0]) == [0.5, 0.0]
+
+
+def test_engines_sharing_tanks_form_one_group():
+    from fmus.fuel.system import _groups
+    assert _groups([[0], [1], [0, 1], [0]]) == [[0, 1, 2, 3]]
+    assert _groups([[0], [1]]) == [[0], [1]]
+
+
+def test_system_properties_of_small_and_absent_fuel():
+    from fmus.common.mass_properties import MassProperties
+    from fmus.fuel.system import EMPTY, system_properties
+    assert system_properties([]) == EMPTY
+    assert system_properties([MassProperties(0.0, 5.0)] * 3) == EMPTY
+    small = system_properties([MassProperties(0.5, 1.0), MassProperties(0.5, 3.0), MassProperties(0.0, 9.0)])
+    assert small.mass == 1.0 and small.x == 2.0 and small.iyy == pytest.approx(1.0)   # 2 x 0.5 x 1^2

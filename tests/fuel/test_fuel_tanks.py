@@ -178,3 +178,15 @@ def test_the_data_tanks_are_the_builders_tanks():
         tetrahedra.polyhedron(*(lambda p: (p.vertices, p.faces))(polyhedron.wing_tank("x", wing(), 9.5, 16.0))).mass)
     assert tanks["t2l"].feeds == (1,) and tanks["t1"].feeds == (1, 2)
     assert tanks["t4"].unusable == pytest.approx(0.005 * tanks["t4"].capacity)
+
+
+def test_names_defaults_and_the_data_volumes():
+    assert np.array_equal(polyhedron.orientation(), np.eye(3))
+    b = polyhedron.box("b1", (0.0, 0.0, 0.0), (1.0, 1.0, 1.0))
+    assert b.name == "b1" and b.moved().name == "b1" and b.moved(name="b2").name == "b2"
+    assert polyhedron.centre_wing_tank("c1", wing()).name == "c1"
+    assert polyhedron.fuselage_tank("f1", 8.0, 6.0, -0.9, 2.0, 0.4639).name == "f1"
+    tanks = load_tanks()
+    # the ceilings were set for 2.5 m3 in the 24-gon (the data file's comment)
+    assert tanks["t4"].capacity == pytest.approx(2.5, abs=2e-4)
+    assert tanks["t5"].capacity == pytest.approx(2.5, abs=2e-4)
