@@ -101,3 +101,40 @@ def test_out_of_range_is_a_clear_error():
     with pytest.raises(ValueError, match="subsonic"):
         isa.impact_pressure_from_cas(400.0)
     assert math.isfinite(isa.atmosphere(isa.ALTITUDE_MAX)[2])
+
+
+@pytest.mark.parametrize("geopotential", [0.5, 10999.5, 11000.5, 19999.5, 20000.5, 25000.0])
+def test_the_fast_layer_paths_end_at_their_layer_boundaries(geopotential):
+    # by hand: T = 288.15 - 0.0065 H to 11 km, 216.65 K to 20 km, then + 0.001 K/m
+    h = isa.geometric_altitude(geopotential)
+    t, p, rho, a = isa.atmosphere(h)
+    if geopotential < 11000.0:
+        expected = 288.15 - 0.0065 * geopotential
+    elif geopotential < 20000.0:
+        expected = 216.65
+    else:
+        expected = 216.65 + 0.001 * (geopotential - 20000.0)
+    assert t == pytest.approx(expected, abs=1e-9)
+    assert (t, p) == pytest.approx(isa.temperature_pressure(h), rel=1e-13)
+    reference = Atmosphere(h)
+    assert p == pytest.approx(float(reference.pressure[0]), rel=2e-6)
+    assert rho == pytest.approx(p / (287.05287 * t), rel=1e-12)
+
+
+def test_the_model_range_and_the_subsonic_limits_are_inclusive():
+    for geopotential in (isa.H_MIN, isa.H_MAX):
+        t, _ = isa.temperature_pressure(isa.geometric_altitude(geopotential))
+        assert t > 0.0
+    p = 50000.0
+    assert isa.impact_pressure(0.0, p) == 0.0
+    sonic = p * (1.2 ** 3.5 - 1.0)
+    assert isa.impact_pressure(1.0, p) == pytest.approx(sonic, rel=1e-15)
+    assert isa.mach_from_impact_pressure(sonic, p) == pytest.approx(1.0, rel=1e-12)
+    with pytest.raises(ValueError, match="subsonic"):
+        isa.mach_from_impact_pressure(sonic * 1.01, p)
+    assert isa.impact_pressure_from_cas(0.0) == 0.0
+    sonic_cas = isa.impact_pressure_from_cas(isa.A0)
+    assert sonic_cas == pytest.approx(isa.P0 * (1.2 ** 3.5 - 1.0), rel=1e-15)
+    assert isa.cas_from_impact_pressure(sonic_cas * (1 - 1e-12)) == pytest.approx(isa.A0, rel=1e-9)
+    with pytest.raises(ValueError, match="subsonic"):
+        isa.cas_from_impact_pressure(sonic_cas * 1.01)

@@ -84,3 +84,37 @@ def test_default_fuel_load_is_the_fuel_systems_state_in_the_wings():
     assert fuel.ixx == pytest.approx(1.50e6, rel=0.1)
     # between the inner and outer wing tanks' centroids (x = -0.98 and -3.97)
     assert -3.97 < fuel.x < -0.98
+
+
+def test_remove_and_add_by_hand_with_offsets_in_every_axis():
+    # values that are neither 0 nor +-1, so that no sign or operator can hide
+    a = MassProperties(5.0, 1.5, 2.5, 3.5, 10.0, 20.0, 30.0, 1.0, 2.0, 3.0)
+    b = MassProperties(2.0, -0.5, 0.75, -1.25, 4.0, 5.0, 6.0, 0.5, -0.2, 0.1)
+    total = add(a, b)
+    # CG: mass-weighted mean; inertia about it by the parallel axes (6.72-6.76)
+    x, y, z = [(5.0 * pa + 2.0 * pb) / 7.0 for pa, pb in ((1.5, -0.5), (2.5, 0.75), (3.5, -1.25))]
+    assert (total.mass, total.x, total.y, total.z) == pytest.approx((7.0, x, y, z), rel=1e-15)
+    dx, dy, dz = -0.5 - 1.5, 0.75 - 2.5, -1.25 - 3.5
+    reduced = 5.0 * 2.0 / 7.0
+    assert total.ixx == pytest.approx(14.0 + reduced * (dy * dy + dz * dz), rel=1e-14)
+    assert total.ixy == pytest.approx(1.5 + reduced * dx * dy, rel=1e-14)
+    assert total.iyz == pytest.approx(3.1 + reduced * dy * dz, rel=1e-14)
+    back = remove(total, b)
+    for field in MassProperties._fields:
+        assert getattr(back, field) == pytest.approx(getattr(a, field), rel=1e-12), field
+
+
+def test_small_masses_are_masses():
+    # half a kilogram is positive: combine, add and remove accept it
+    small = point_mass(0.5, 0.2, 0.3, 0.4)
+    assert combine([small]).mass == 0.5
+    assert add(small, small).mass == 1.0
+    assert remove(add(small, point_mass(0.25, 0.0, 0.0, 0.0)), point_mass(0.25, 0.0, 0.0, 0.0)).mass == \
+        pytest.approx(0.5)
+
+
+def test_cuboid_inertia_by_hand_and_the_tensor_of_all_products():
+    block = cuboid(12.0, 0.0, 0.0, 0.0, 2.0, 3.0, 4.0)   # m (w^2 + h^2) / 12 etc.
+    assert (block.ixx, block.iyy, block.izz) == pytest.approx((25.0, 20.0, 13.0), rel=1e-15)
+    j = MassProperties(1.0, 0, 0, 0, 10.0, 20.0, 30.0, 1.0, 2.0, 3.0).tensor()
+    assert j == [[10.0, -1.0, -2.0], [-1.0, 20.0, -3.0], [-2.0, -3.0, 30.0]]   # 6.79
