@@ -63,11 +63,9 @@ class EngineSystem:
         return self.supply * command, command, d_integrator
 
     def _state(self, u):
-        y = [a * s for a, s in zip(u, self.scale)]
-        for i, low in enumerate(self._lower):
-            bound = low * self.scale[i]
-            if y[i] < bound:
-                y[i] = bound
+        """Unscaled states, each engine state held at its lower bound (the integrator free)."""
+        y = [a * s if a > low else low * s for a, s, low in zip(u, self.scale, self._lower)]
+        y.append(u[-1] * self.scale[-1])
         return y
 
     def _acceptable(self, u):

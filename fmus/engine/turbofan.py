@@ -190,12 +190,6 @@ class Turbofan:
         self.state_scale = list(self.design_state)
         #: highest scaled states a step may reach (the hot gas below the gas data's T_MAX)
         self.upper_bounds = (10.0,) * (len(self.design_state) - 1) + (gas.T_MAX / t04,)
-        self.design_stations = (
-            Station("1", w1, p01, t01, h01), Station("2", w2, p02, t02, h02),
-            Station("21", w21, p021, t021, h021), Station("22", w21, p022, t021, h021),
-            Station("3", w2, p03, t03, h03), Station("4", w4, p04, t04, h04, far),
-            Station("5", w4, p05, t05, h05, far), Station("6", w4, p06, t06, h06, far),
-            Station("7", w4, p07, t06, h06, far))
         self._t01d, self._t02d, self._t04d, self._t05d = t01, t02, t04, t05
         self._k_w = p["fan_rate_factor"]
         self._v2, self._v21, self._v3 = p["intercompressor_volume"], p["bypass_duct_volume"], p["combustor_volume"]

@@ -151,10 +151,6 @@ class Turbojet:
         self.state_scale = list(self.design_state)
         #: highest scaled states a step may reach (the hot gas below the gas data's T_MAX)
         self.upper_bounds = (10.0,) * (len(self.design_state) - 1) + (gas.T_MAX / t03,)
-        self.design_stations = (
-            Station("1", w1, p01, t01, h01), Station("2", w1, p02, t02, h02),
-            Station("3", w3, p03, t03, h03, far), Station("4", w3, p04, t04, h04, far),
-            Station("5", w3, p05, t05, h04, far))
         self._t01d, self._t03d = t01, t03
         self._k_w = p["compressor_rate_factor"]
         self._v23, self._v45 = p["combustor_volume"], p["jetpipe_volume"]

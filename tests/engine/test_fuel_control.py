@@ -1,0 +1,104 @@
+"""Fuel control: throttle to speed demand, schedules, PI governor, flameout hysteresis,
+parameter checks (hand values from the definitions in fuel_control.py)."""
+
+from __future__ import annotations
+
+import math
+
+import pytest
+
+from fmus.engine.fuel_control import TRACKING_TIME, FuelControl, control_problems
+from fmus.engine.specification import defaults
+from fmus.engine.turbojet import Turbojet
+
+PARAMS = defaults("turbojet.toml")
+
+
+@pytest.fixture(scope="module")
+def control():
+    return FuelControl(Turbojet(), PARAMS)
+
+
+def test_throttle_maps_to_corrected_speed_between_idle_and_max_capped_at_max_shaft_speed(control):
+    # design inlet 320 K: idle 0.6; throttle 0.5 -> 0.6 + 0.5 * (1.15 - 0.6) = 0.875
+    assert control.speed_demand(0.0, 320.0) == pytest.approx(0.6, rel=1e-15)
+    assert control.speed_demand(0.5, 320.0) == pytest.approx(0.875, rel=1e-15)
+    assert control.speed_demand(1.0, 320.0) == 1.0            # capped: the design point
+    # cold inlet 243.2 K: corrected 1.15 -> physical 1.15 sqrt(243.2/320) = 1.0025 -> cap 1.0
+    assert control.speed_demand(1.0, 243.2) == 1.0
+    assert control.speed_demand(0.9, 243.2) == pytest.approx(
+        (0.6 + 0.9 * 0.55) * math.sqrt(243.2 / 320.0), rel=1e-15)
+
+
+def test_steady_fuel_follows_the_schedule_table_and_holds_its_ends(control):
+    speeds, ratio_units = control.schedule_speed, control.schedule_ratio_units
+    assert all(b > a for a, b in zip(speeds, speeds[1:]))
+    p = 1.0e6
+    mid = 0.5 * (speeds[3] + speeds[4])
+    assert control.steady_fuel(mid, p, 320.0) == pytest.approx(0.5 * (ratio_units[3] + ratio_units[4]) * p, rel=1e-12)
+    assert control.steady_fuel(speeds[0] * 0.5, p, 320.0) == pytest.approx(max(ratio_units) * p, rel=1e-15)
+    assert control.steady_fuel(speeds[-1] * 1.2, p, 320.0) == pytest.approx(ratio_units[-1] * p, rel=1e-15)
+    # corrected: at 4 times the temperature, speed 2 n and fuel 2 (sqrt theta) x
+    assert control.steady_fuel(2 * mid, p, 1280.0) == pytest.approx(2 * control.steady_fuel(mid, p, 320.0), rel=1e-12)
+
+
+def test_the_governor_is_held_between_the_schedules_with_back_calculation(control):
+    p, t = 1.0e6, 320.0
+    n = control.schedule_speed[5]
+    steady = control.steady_fuel(n, p, t)
+    kp, ki = control.kp, control.ki
+    assert kp == pytest.approx(PARAMS["governor_gain"] * control.engine.design_fuel_flow)
+    assert ki == pytest.approx(kp / PARAMS["governor_integral_time"])
+    # inside the schedules: plain PI
+    flow, rate = control.command(steady, n + 0.01, n, n, p, t)
+    assert flow == pytest.approx(steady + 0.01 * kp, rel=1e-12)
+    assert rate == pytest.approx(0.01 * ki, rel=1e-12)
+    # far above: the acceleration schedule 1.3 x steady; the integrator bleeds off
+    flow, rate = control.command(steady, n + 0.5, n, n, p, t)
+    unlimited = steady + 0.5 * kp
+    assert flow == pytest.approx(1.3 * steady, rel=1e-12)
+    assert rate == pytest.approx(0.5 * ki + (1.3 * steady - unlimited) / TRACKING_TIME, rel=1e-12)
+    # far below: the deceleration schedule 0.5 x steady
+    flow, _ = control.command(steady, n - 0.5, n, n, p, t)
+    assert flow == pytest.approx(0.5 * steady, rel=1e-12)
+
+
+def test_flameout_and_relight_have_hysteresis(control):
+    p, t = 1.0e6, 320.0
+    n = control.schedule_speed[5]
+    steady = control.steady_fuel(n, p, t)
+    assert control.lit_after(True, 0.31 * steady, n, p, t)            # above the lean limit 0.3
+    assert not control.lit_after(True, 0.29 * steady, n, p, t)
+    assert not control.lit_after(False, 0.35 * steady, n, p, t)       # below the relight 0.4
+    assert control.lit_after(False, 0.41 * steady, n, p, t)
+
+
+@pytest.mark.parametrize("name, value, words", [
+    ("idle_corrected_speed", 0.1, "0.2 <= idle < max <= 1.2"),
+    ("max_corrected_speed", 0.5, "0.2 <= idle < max <= 1.2"),
+    ("max_corrected_speed", 1.3, "0.2 <= idle < max <= 1.2"),
+    ("max_shaft_speed", 0.0, "max_shaft_speed must be positive"),
+    ("max_shaft_speed", 1.3, "at most 1.2"),
+    ("governor_gain", -1.0, "governor_gain must be positive"),
+    ("governor_integral_time", 0.0, "governor_integral_time must be positive"),
+    ("acceleration_margin", 0.0, "acceleration_margin"),
+    ("acceleration_margin", 2.5, "acceleration_margin"),
+    ("deceleration_margin", 1.0, "deceleration_margin"),
+    ("flameout_ratio", 0.45, "flameout_ratio < relight_ratio"),
+    ("relight_ratio", 0.6, "flameout_ratio < relight_ratio"),
+])
+def test_control_parameters_that_make_no_control_are_named(name, value, words):
+    assert control_problems(PARAMS) == []
+    problems = control_problems({**PARAMS, name: value})
+    assert any(words in text for text in problems), problems
+
+
+@pytest.mark.parametrize("name, value, words", [
+    ("design_mach", 2.0, "design_mach"), ("design_mach", -0.1, "design_mach"),
+    ("design_inlet_temperature", 2200.0, "design_inlet_temperature must lie within"),
+    ("turbine_inlet_temperature", 2200.0, "turbine_inlet_temperature must be below"),
+])
+def test_design_conditions_outside_the_gas_data_are_named(name, value, words):
+    problems = Turbojet.problems({**PARAMS, name: value})
+    assert any(words in text for text in problems), problems
+    assert Turbojet.problems({**PARAMS, "design_mach": 1.9}) == []
