@@ -153,15 +153,21 @@ def test_adaptive_steps_follow_the_tolerance(built):
     assert tight_report["coupling_error"]["max_scaled"] <= 1.0 + 1e-9 or tight_report["rejected_steps"] > 0
 
 
+@pytest.mark.parametrize("algorithm", ["jacobi", "gauss-seidel"])
+@pytest.mark.parametrize("divisor", [1, 4])
 @pytest.mark.parametrize("extrapolation", [0, 1])
-def test_multirate_component_takes_substeps_with_held_or_extrapolated_inputs(built, extrapolation):
-    """m1 drives m2's base; m2 steps 4 times per macro step. Replayed by hand, bit for bit."""
+def test_multirate_component_takes_substeps_with_held_or_extrapolated_inputs(built, extrapolation,
+                                                                              divisor, algorithm):
+    """m1 drives m2's base; m2 steps ``divisor`` times per macro step. Replayed by hand, bit
+    for bit: Jacobi gives m2 m1's values at the step's start (held, or extrapolated from the
+    last two points to each sub-step's middle); Gauss-Seidel steps m1 first and gives m2 its
+    end-of-step values (held) or the interpolation between start and end."""
     from helpers import new_instance
 
-    system = two_mass(built, divisor=4)
+    system = two_mass(built, divisor=divisor)
     system.connections = system.connections[:2]  # no force back: m1 is a free oscillator
-    H, steps, d = 0.02, 10, 4
-    master = Master(system, MasterOptions(algorithm="jacobi", step_size=H, extrapolation=extrapolation))
+    H, steps, d = 0.02, 10, divisor
+    master = Master(system, MasterOptions(algorithm=algorithm, step_size=H, extrapolation=extrapolation))
     master.initialize()
     for _ in range(steps):
         master.step()
@@ -173,29 +179,32 @@ def test_multirate_component_takes_substeps_with_held_or_extrapolated_inputs(bui
     m1.initialize(stiffness=K1, x0=1.0)
     m2.initialize(stiffness=KC)
     history = [m1.get("x", "v")]
+    used = []
     for k in range(steps):
         now = np.array(history[-1])
         slope = (now - np.array(history[-2])) / H if len(history) > 1 else np.zeros(2)
+        m1.slave.doStep(k * H, H)
+        end = np.array(m1.get("x", "v"))
+        history.append(end)
+        inputs = []
         for j in range(d):
             tau = (j + 0.5) * H / d  # middle of the sub-step, from the macro step's start
-            base = now + tau * slope if extrapolation else now
+            if algorithm == "jacobi":
+                base = now + tau * slope if extrapolation else now
+            else:
+                base = now + tau / H * (end - now) if extrapolation else end
+            inputs.append(base)
             m2.set(base_x=float(base[0]), base_v=float(base[1]))
             m2.slave.doStep(k * H + j * H / d, H / d)
-        m1.slave.doStep(k * H, H)
-        history.append(m1.get("x", "v"))
+        used.append(np.mean(inputs, axis=0))
     expected = m2.get("x")[0]
     m1.free()
     m2.free()
     assert got == expected
-    # the coupling error uses the mean of the 4 sub-step inputs against the trapezoid of
-    # the source over the macro step: replayed from the same history
-    worst = [0.0, 0.0]
-    for k in range(steps):
-        now, end = np.array(history[k]), np.array(history[k + 1])
-        slope = (now - np.array(history[k - 1])) / H if k > 0 else np.zeros(2)
-        inputs = [now + (j + 0.5) * H / d * slope if extrapolation else now for j in range(d)]
-        error = np.abs(np.mean(inputs, axis=0) - 0.5 * (now + end))
-        worst = np.maximum(worst, error)
+    # the coupling error: the mean of the sub-step inputs against the trapezoid of the
+    # source over the macro step
+    worst = np.max([np.abs(u - 0.5 * (np.array(history[k]) + np.array(history[k + 1])))
+                    for k, u in enumerate(used)], axis=0)
     reported = report["coupling_error"]["per_connection"]
     assert [reported[label]["max"] for label in labels] == pytest.approx(worst, rel=1e-12)
 
