@@ -116,7 +116,7 @@ def gauss_seidel_order(system: System) -> list[str]:
             feeders[target].add(source)
     order: list[str] = []
     for group in reversed(strongly_connected(declared, edges)):
-        pending = sorted(group, key=position.get)
+        pending = list(group)   # min() below breaks ties by position already
         while pending:
             best = min(pending, key=lambda n: (len(feeders[n] & set(pending)), position[n]))
             order.append(best)
