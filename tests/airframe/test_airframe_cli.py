@@ -75,3 +75,10 @@ def test_drag_curve_flags_speeds_beyond_stall(tmp_path, capsys):
     assert "120.0 m/s is beyond stall" in printed
     # the optimal CG (4.82-4.84) lies aft of the envelope and of the neutral point: said so
     assert "WARNING: h_D lies outside the CG envelope" in printed
+
+
+def test_trim_with_no_fuel_runs_at_the_zero_fuel_mass(capsys):
+    # `--fuel-mass 0` used to end in a traceback (no tank to combine)
+    assert run("airframe", "trim", "--fuel-mass", "0") == 0
+    printed = capsys.readouterr().out
+    assert "mass 75000 kg" in printed                 # empty 55 t + payload 20 t
