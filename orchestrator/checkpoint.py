@@ -62,7 +62,7 @@ def _master_state(master: Master) -> dict:
         "statistics": {"accepted": s.accepted, "rejected": s.rejected, "iterations": s.iterations,
                        "smallest": s.smallest, "largest": s.largest, "unconverged": s.unconverged},
         "error": {"max_abs": e.max_abs.copy(), "sum_sq": e.sum_sq.copy(),
-                  "max_scaled": e.max_scaled, "steps": e.steps},
+                  "max_scaled": e.max_scaled, "steps": e.steps, "magnitude": e.magnitude.copy()},
     }
 
 
@@ -225,6 +225,8 @@ def restore(master: Master, checkpoint: Checkpoint | str | Path) -> dict:
     error = state["error"]
     master.error.max_abs[:], master.error.sum_sq[:] = error["max_abs"], error["sum_sq"]
     master.error.max_scaled, master.error.steps = error["max_scaled"], error["steps"]
+    if "magnitude" in error:    # the scale of the adaptive step's error (coupling_error.py)
+        master.error.magnitude[:] = error["magnitude"]
     master.error.start(master._gather_all(master.Y))
     for c in master.components.values():  # the FMUs' inputs as the master had set them
         c.set_inputs(master.time)

@@ -311,3 +311,33 @@ def test_coupling_error_statistics_by_hand_across_blocks():
     assert empty.scaled(np.zeros(0), np.zeros(0), np.zeros(0)) == 0.0
     empty.record(np.zeros(0), np.zeros(0))
     assert empty.summary()["worst_connection"] is None and empty.summary()["steps"] == 1
+
+
+def test_an_adaptive_run_resumed_from_a_checkpoint_continues_bit_identically(built, tmp_path):
+    """The coupling error's running magnitude is part of the checkpoint: it sets the steps."""
+    from orchestrator import checkpoint
+
+    def run(resume_from=None, save_at=None):
+        master = Master(two_mass(built), MasterOptions(step_size=0.01, adaptive=True,
+                                                       extrapolation=1, rtol=1e-3, atol=1e-6))
+        try:
+            master.initialize()
+            if resume_from:
+                checkpoint.restore(master, resume_from)
+            saved = None
+            while 1.0 - master.time > 1e-12:
+                if save_at is not None and saved is None and master.time >= save_at:
+                    saved = checkpoint.save(master, tmp_path / "mid.zip")
+                master.step(min(master.step_size, 1.0 - master.time))
+            return master.value("m1.x"), master.report()["coupling_error"], saved
+        finally:
+            master.close()
+
+    x_whole, error_whole, saved = run(save_at=0.5)
+    x_resumed, error_resumed, _ = run(resume_from=saved)
+    assert x_resumed == x_whole
+    # v reaches its largest value (4.0 m/s) between 0 and 0.5 s: only the checkpoint knows
+    magnitudes = [(label, c["magnitude"]) for label, c in error_whole["per_connection"].items()]
+    assert magnitudes == [(label, c["magnitude"])
+                          for label, c in error_resumed["per_connection"].items()]
+    assert error_resumed["max_scaled"] == error_whole["max_scaled"]
