@@ -86,9 +86,10 @@ class FlightResult:
 
 
 def prepared_system(engine: str, flight: Flight, loading: dict | None = None,
-                    ssp_dir: Path = SSP_DIR) -> System:
-    """The engine's aircraft system, trimmed for the flight's start and loading."""
-    system = load_system(system_path(engine, ssp_dir))
+                    ssp_dir: Path = SSP_DIR, system: System | None = None) -> System:
+    """The engine's aircraft system (``system``, or the checked-in archive), trimmed for
+    the flight's start and loading."""
+    system = system or load_system(system_path(engine, ssp_dir))
     loading = {**flight.loading, **(loading or {})}
     if flight.start or loading:
         system = started_system(system, loading, flight.start)
@@ -98,8 +99,12 @@ def prepared_system(engine: str, flight: Flight, loading: dict | None = None,
 def fly(name: str, engine: str = "turbofan", out: Path = Path("flights"), *,
         loading: dict | None = None, progress: bool | None = None,
         catalogue: Path = CATALOGUE, ssp_dir: Path = SSP_DIR,
-        stop_time: float | None = None) -> FlightResult:
-    """Run flight ``name`` with ``engine``; results and figures under ``out``."""
+        stop_time: float | None = None, system: System | None = None) -> FlightResult:
+    """Run flight ``name`` with ``engine``; results and figures under ``out``.
+
+    ``system``: the aircraft system to fly instead of the checked-in archive (started
+    trimmed for the default loading and cruise, as :func:`.systems.started_system` gives).
+    """
     catalogue_flights = flights(catalogue)
     if name not in catalogue_flights:
         raise SystemDefinitionError(f"no flight {name!r}; the flights are "
@@ -108,7 +113,7 @@ def fly(name: str, engine: str = "turbofan", out: Path = Path("flights"), *,
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     started = time.perf_counter()
-    system = prepared_system(engine, flight, loading, ssp_dir)
+    system = prepared_system(engine, flight, loading, ssp_dir, system)
     setup_time = time.perf_counter() - started
     output = out / f"{name}_{engine}.h5"
     record = RECORDED + [v for figure in flight.figures for v in figure]

@@ -65,7 +65,11 @@ def _initialised_values(system: System, parameters: dict, names: list[str]) -> l
         master.step()    # a unit that could not start (no trim, CG out of the envelope) says so here
         return values
     except ComponentFailure as exc:
-        raise TrimError(f"the system cannot start trimmed: {exc}") from None
+        # a unit that failed its own initialisation is the cause; others only see its zeros
+        causes = dict.fromkeys(m.text for c in master.components.values()
+                               for m in c.instance.messages
+                               if m.status >= 3 and "initialisation failed" in m.text)
+        raise TrimError(f"the system cannot start trimmed: {'; '.join(causes) or exc}") from None
     finally:
         master.close()
 
