@@ -220,3 +220,22 @@ def test_4dof_position_rates_and_wind_axis_rates_in_a_steady_turn_by_hand():
     # yaw rate about the wind z axis in a level turn: Omega cos(mu)
     assert extra["rates"][2] == pytest.approx(turn_rate * math.cos(bank), rel=1e-9)
     assert extra["beta"] == 0.0 and extra["cos_beta"] == 1.0 and extra["accel"][1] == 0.0
+
+
+def test_adjusting_one_control_keeps_the_others_and_refuses_unknown_names():
+    model = default_model()
+    model.set_controls(1000.0, 2000.0, -0.02, 0.01, 0.03, 0.1, 0.004, -0.005)
+    model.adjust_controls(xi=0.05)
+    assert (model.thrust_1, model.thrust_2, model.delta_t, model.xi, model.zeta, model.flap,
+            model.twist_stbd, model.twist_port) == (1000.0, 2000.0, -0.02, 0.05, 0.03, 0.1,
+                                                    0.004, -0.005)
+    with pytest.raises(KeyError, match="unknown controls.*'spoiler'"):
+        model.adjust_controls(spoiler=0.1)
+
+
+@pytest.mark.parametrize("sign", [1.0, -1.0])
+def test_euler_angles_at_a_vertical_attitude_survive_rounding(sign):
+    # (cos 45, 0, +-sin 45, 0): 2 e0 e2 rounds to 1.0000000000000002; asin needs the clamp
+    s = math.sqrt(0.5)
+    roll, pitch, yaw = euler_from_quaternion(s, 0.0, sign * s, 0.0)
+    assert pitch == sign * math.pi / 2
