@@ -305,6 +305,19 @@ def test_inverse_functions_round_trip(temperature, far):
                                                  far) == pytest.approx(temperature, abs=1e-8)
 
 
+def test_expansion_ending_below_t_min():
+    # isentropic expansion of 250 K air through 0.3: about 250 x 0.3^(0.4/1.4) = 177 K, in the
+    # constant-cp extension below T_MIN; phi still changes by exactly R ln(PR)
+    t2 = gas.isentropic_temperature(250.0, 0.3, 0.0)
+    assert t2 == pytest.approx(250.0 * 0.3 ** (0.4 / 1.4), abs=0.5)
+    assert gas.entropy_function(t2, 0.0) - gas.entropy_function(250.0, 0.0) == \
+        pytest.approx(gas.gas_constant(0.0) * math.log(0.3), rel=1e-12)
+    t2p = gas.polytropic_temperature(250.0, 0.3, 0.9, 0.02)
+    assert gas.entropy_function(t2p, 0.02) - gas.entropy_function(250.0, 0.02) == \
+        pytest.approx(0.9 * gas.gas_constant(0.02) * math.log(0.3), rel=1e-12)
+    assert t2 < t2p < gas.T_MIN
+
+
 def test_below_t_min_cp_is_held_constant_as_eq_5_112_assumes():
     cp_min = gas.cp(gas.T_MIN, 0.02)
     assert gas.cp(180.0, 0.02) == cp_min
@@ -486,7 +499,7 @@ def test_dissociation_boundary_by_hand():
     (lambda: gas.entropy_function(0.0, 0.0), "temperature"),
 ])
 def test_bad_input_is_refused_with_the_quantity_named(call, word):
-    with pytest.raises(ValueError, match=word):
+    with pytest.raises(ValueError, match=rf"\b{word}\b"):
         call()
 
 
@@ -510,6 +523,10 @@ def test_module_rebuilt_from_its_data_file_reproduces_the_reference_values():
         assert fresh.entropy_function(t, far) == pytest.approx(reference["phi"],
                                                                rel=CONSTANTS_TOLERANCE)
         assert fresh.gas_constant(far) == pytest.approx(reference["R"], rel=CONSTANTS_TOLERANCE)
+    # the datum of Eq. 5.112: zero at T_MIN for every composition
+    for far in (0.0, 0.04, 0.1):
+        assert fresh.enthalpy(fresh.T_MIN, far) == pytest.approx(0.0, abs=1e-9)
+        assert fresh.entropy_function(fresh.T_MIN, far) == pytest.approx(0.0, abs=1e-12)
     # h and phi continuous where the two ranges of the fits join (1000 K)
     # (the fits' own jumps: 5e-4 J/kg and 1e-5 J/(kg K) for air; the slopes over 1e-9 K
     # contribute 1e-6 and 1e-9)
