@@ -12,7 +12,13 @@ from fmus.airframe.aerodynamics import Aerodynamics
 from fmus.airframe.analysis import stability
 from fmus.common.isa import atmosphere
 
-AERO = Aerodynamics(AIRCRAFT)
+AERO = Aerodynamics(AIRCRAFT)   # for the tests that reconfigure it; see also aero()
+
+
+def aero() -> Aerodynamics:
+    """A fresh model: its constructor's work then runs inside the test (mutation testing
+    cannot change code that ran at import)."""
+    return Aerodynamics(AIRCRAFT)
 RHO, SOUND = atmosphere(11000.0)[2], atmosphere(11000.0)[3]
 V = 230.15
 QBAR = 0.5 * RHO * V * V
@@ -24,8 +30,9 @@ MACH_REF = 0.78  # the data's lift_slope_mach: there the lift slopes are the dat
 
 def forces(alpha=0.05, beta=0.0, p=0.0, q=0.0, r=0.0, alpha_dot=0.0, delta_t=-0.03, xi=0.0,
            zeta=0.0, flap=0.0, twist=(0.0, 0.0), mach=MACH_REF, y_cg=0.0):
-    AERO.configure(delta_t, xi, zeta, flap, twist[0], twist[1], X_CG, y_cg, 0.07)
-    return AERO.forces(alpha, beta, V, QBAR, mach, p, q, r, alpha_dot)
+    model = aero()
+    model.configure(delta_t, xi, zeta, flap, twist[0], twist[1], X_CG, y_cg, 0.07)
+    return model.forces(alpha, beta, V, QBAR, mach, p, q, r, alpha_dot)
 
 
 def test_lift_is_the_sum_of_wing_body_and_tail_lift_by_hand():
@@ -61,10 +68,10 @@ def test_drag_components_and_korn_critical_mach_by_hand():
     # Korn: M_DD = 0.95 / cos 25 - 0.10 / cos^2 25 - C_L / (10 cos^3 25); M_crit = M_DD - 0.1077
     c = math.cos(math.radians(25.0))
     m_crit = 0.95 / c - 0.10 / c ** 2 - 0.5 / (10 * c ** 3) - (0.1 / 80) ** (1 / 3)
-    assert AERO.critical_mach(0.5) == pytest.approx(m_crit, rel=1e-5)
+    assert aero().critical_mach(0.5) == pytest.approx(m_crit, rel=1e-5)
     assert m_crit == pytest.approx(1.04821 - 0.12174 - 0.06717 - 0.10772, abs=1e-5)  # 0.7516
-    assert AERO.wave_drag(m_crit - 0.01, 0.5) == 0.0
-    assert AERO.wave_drag(m_crit + 0.05, 0.5) == pytest.approx(20 * 0.05 ** 4, rel=1e-3)
+    assert aero().wave_drag(m_crit - 0.01, 0.5) == 0.0
+    assert aero().wave_drag(m_crit + 0.05, 0.5) == pytest.approx(20 * 0.05 ** 4, rel=1e-3)
     lift, drag, *_, loads = forces(alpha=0.05, delta_t=-0.03, mach=0.5)
     cl_wb = (lift - loads[4]) / (QBAR * 180)
     cl_t = loads[4] / (QBAR * 40)
@@ -166,8 +173,8 @@ def test_lift_slopes_scale_with_the_swept_wing_prandtl_glauert_factor():
     for mach, by_hand in ((0.5, 0.79343), (0.15, 0.71392), (0.78, 1.0)):
         k = math.sqrt(1 - (0.78 * c) ** 2) / math.sqrt(1 - (mach * c) ** 2)
         assert k == pytest.approx(by_hand, abs=2e-5)
-        assert AERO.compressibility(mach) == pytest.approx(k, rel=1e-12)
-        assert AERO.lift_slope(mach) == pytest.approx(5.0 * k, rel=1e-12)
+        assert aero().compressibility(mach) == pytest.approx(k, rel=1e-12)
+        assert aero().lift_slope(mach) == pytest.approx(5.0 * k, rel=1e-12)
         alpha, delta_t = 0.05, -0.03
         lift, _, side, *_, loads = forces(alpha=alpha, delta_t=delta_t, mach=mach, beta=0.02)
         wing_body = QBAR * 180.0 * 5.0 * (alpha + 0.034907)
@@ -182,12 +189,12 @@ def test_drag_rise_starts_at_the_wing_s_critical_mach():
     # generic-transport.md: critical Mach "about 0.78" (Korn factor 0.95); Korn's equation
     # with the data gives 0.792 for the lightly loaded wing (C_L 0.2), 0.752 at C_L 0.5:
     # at the cruise (C_L 0.54, Mach 0.78) the wing is just past its drag rise
-    assert AERO.critical_mach(0.2) == pytest.approx(0.78, abs=0.015)
-    assert AERO.critical_mach(0.54) < 0.78 < AERO.critical_mach(0.54) + 0.04
+    assert aero().critical_mach(0.2) == pytest.approx(0.78, abs=0.015)
+    assert aero().critical_mach(0.54) < 0.78 < aero().critical_mach(0.54) + 0.04
     for cl in (0.2, 0.5):
-        m_crit = AERO.critical_mach(cl)
-        assert AERO.wave_drag(m_crit - 1e-9, cl) == 0.0
-        assert AERO.wave_drag(m_crit + 0.02, cl) == pytest.approx(20 * 0.02 ** 4, rel=1e-9)
+        m_crit = aero().critical_mach(cl)
+        assert aero().wave_drag(m_crit - 1e-9, cl) == 0.0
+        assert aero().wave_drag(m_crit + 0.02, cl) == pytest.approx(20 * 0.02 ** 4, rel=1e-9)
 
 
 def test_lateral_forces_and_moments_by_hand_with_rates_and_a_lateral_cg():
@@ -226,8 +233,15 @@ def test_drag_above_the_critical_mach_adds_the_wave_drag_by_hand():
     lift, drag, *_, loads = forces(alpha=0.05, delta_t=-0.03, mach=0.80)
     cl_wb = (lift - loads[4]) / (QBAR * 180)
     cl_t = loads[4] / (QBAR * 40)
-    excess = 0.80 - AERO.critical_mach(cl_wb)
+    excess = 0.80 - aero().critical_mach(cl_wb)
     assert excess > 0.02
     expected = (QBAR * 180 * (0.018 + 0.047 * cl_wb ** 2 + 20 * excess ** 4)
                 + QBAR * 40 * 0.0942 * cl_t ** 2)
     assert drag == pytest.approx(expected, rel=1e-12)
+
+
+def test_the_reference_mach_of_the_lift_slopes_is_checked():
+    assert Aerodynamics(AIRCRAFT.replace(lift_slope_mach=0.0)).compressibility(0.0) == 1.0
+    for bad in (1.2, -0.1):
+        with pytest.raises(ValueError, match="lift_slope_mach"):
+            Aerodynamics(AIRCRAFT.replace(lift_slope_mach=bad))

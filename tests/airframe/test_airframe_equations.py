@@ -98,7 +98,8 @@ def _scipy_quaternion(rotation, near):
     return e if np.dot(e, near) >= 0 else -e
 
 
-def test_6dof_derivatives_are_newton_euler_in_body_axes_at_non_zero_rates():
+@pytest.mark.parametrize("products", [False, True])
+def test_6dof_derivatives_are_newton_euler_in_body_axes_at_non_zero_rates(products):
     """Every 6-DOF derivative against its textbook form evaluated here with numpy/scipy.
 
     Sideslip, all three rates and unequal thrusts are non-zero, so the gyroscopic term
@@ -109,6 +110,8 @@ def test_6dof_derivatives_are_newton_euler_in_body_axes_at_non_zero_rates():
     """
     model = default_model()
     trim(model, 6, CRUISE_ALTITUDE, CRUISE_SPEED)
+    if products:   # the default aircraft is symmetric (I_xy = I_yz = 0): give it all six
+        model.set_mass(model.mass_properties._replace(ixy=3.0e4, iyz=-2.0e4), reconfigure=False)
     model.adjust_controls(xi=0.02, zeta=-0.01, thrust_1=model.thrust_1 * 1.2)
     body_to_ned = Rotation.from_euler("ZYX", [YAW, PITCH, ROLL])
     e = np.array(quaternion_from_euler(ROLL, PITCH, YAW))
@@ -143,6 +146,8 @@ def test_6dof_derivatives_are_newton_euler_in_body_axes_at_non_zero_rates():
     expected_omega_dot = np.linalg.solve(tensor, moment - np.cross(omega, tensor @ omega))
 
     assert np.array(extra["accel"]) == pytest.approx(force / mp.mass, rel=1e-12)
+    loads = extra["loads"]                  # the detail carries the surface loads
+    assert loads[0] + loads[1] + loads[4] == pytest.approx(lift, rel=1e-12)
     assert np.array(d[0:3]) == pytest.approx(expected_v_dot, rel=1e-10, abs=1e-12)
     assert np.array(d[3:6]) == pytest.approx(expected_omega_dot, rel=1e-10, abs=1e-15)
     gyroscopic = np.linalg.solve(tensor, np.cross(omega, tensor @ omega))

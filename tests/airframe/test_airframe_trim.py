@@ -105,3 +105,49 @@ def test_trim_with_flap_and_elastic_twist_keeps_both_and_balances_by_hand(dof):
     k = model.aero.compressibility(150.0 / sound)
     assert clean.alpha - solution.alpha == pytest.approx(0.14 * k / model.aero.lift_slope(150.0 / sound),
                                                          rel=0.15)
+
+
+def test_trim_refuses_stall_travel_and_negative_thrust_naming_the_limit():
+    from fmus.airframe.trim import StallError, TrimError, trim_4dof, trim_6dof
+    model = default_model()
+    for solver in (trim_4dof, trim_6dof):
+        with pytest.raises(StallError, match=r"beyond stall at 110\.0 m/s, 11000 m: wing-body "
+                                             r"C_L 2\.\d+ exceeds C_Lmax 1\.400 at flap 0\.0 deg"):
+            solver(model, 11000.0, 110.0)
+        with pytest.raises(TrimError, match=r"flap 45\.84 deg is beyond its travel 0\.0 \.\. 40\.0 deg"):
+            solver(model, 3000.0, 150.0, flap=0.8)
+        with pytest.raises(TrimError, match=r"thrust -\d+\.\d\d kN is negative: the descent is "
+                                            r"steeper than the glide"):
+            solver(model, 3000.0, 150.0, gamma=-0.15)
+        # beyond stall the linear model still trims when asked to (the analyses flag it)
+        assert solver(model, 11000.0, 110.0, check_stall=False).alpha > math.radians(15.0)
+    with pytest.raises(StallError):
+        trim(model, 6, 11000.0, 110.0)
+    with pytest.raises(ValueError, match="must be 4 or 6"):
+        trim(model, 5, 11000.0, 230.0)
+
+
+def test_trim_6dof_with_its_defaults_reports_its_residuals():
+    from fmus.airframe.trim import trim_6dof
+    model = default_model()
+    solution = trim_6dof(model, CRUISE_ALTITUDE, CRUISE_SPEED, bank=0.3)  # a turn: Newton works
+    assert model.flap == 0.0 and solution.residual < 1e-9 and solution.iterations > 0
+    assert len(solution.residuals) == 7
+    assert max(abs(r) for r in solution.residuals) == solution.residual
+
+
+def test_a_sideslipping_6dof_state_flies_the_asked_flight_path_angle():
+    # state_6dof with beta 0.1, bank 0.4, gamma 0.05: the NED velocity (scipy rotation of
+    # the body velocity) climbs at gamma; the body velocity is V (cos a cos b, sin b, sin a cos b)
+    import numpy as np
+    from scipy.spatial.transform import Rotation
+
+    from fmus.airframe.trim import state_6dof
+    speed, alpha, beta, gamma, phi, heading = 200.0, 0.06, 0.1, 0.05, 0.4, 0.3
+    s = state_6dof(speed, 5000.0, gamma, phi, heading, alpha, beta, 0.0)
+    assert s[:3] == pytest.approx([speed * math.cos(alpha) * math.cos(beta), speed * math.sin(beta),
+                                   speed * math.sin(alpha) * math.cos(beta)], rel=1e-15)
+    e0, e1, e2, e3 = s[6:10]
+    ned = Rotation.from_quat([e1, e2, e3, e0]).apply(s[:3])
+    assert math.asin(-ned[2] / speed) == pytest.approx(gamma, abs=1e-12)
+    assert s[10:13] == [0.0, 0.0, 5000.0] and s[3:6] == [0.0, 0.0, 0.0]
