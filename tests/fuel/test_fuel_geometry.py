@@ -294,3 +294,31 @@ def test_density_scales_mass_and_inertia_and_small_or_flat_solids():
     flat = np.array([[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [1.0, 1.0, 0.0], [0.0, 1.0, 0.0]])
     with pytest.raises(ValueError, match="volume 0 m3 is not positive"):
         tetrahedra.polyhedron(flat, ((0, 1, 2, 3), (3, 2, 1, 0)))
+
+
+def test_an_empty_tank_or_a_rounding_residue_is_a_point_at_the_lowest_vertex():
+    tank = polyhedron.box("b", (0.0, 0.0, 0.0), (4.0, 2.0, 1.0))
+    up = fuel_plane.up_direction(level(0.1, 0.05))
+    lowest = tank.vertices[np.argmin(tank.vertices @ up)]
+    for volume in (0.0, 1e-300):
+        mp, height = fuel_plane.fuel_mass_properties(tank, up, volume, 800.0)
+        assert mp.mass == 800.0 * volume
+        assert mp.cg == tuple(lowest)
+        assert mp[4:] == (0.0,) * 6
+        assert height == pytest.approx(float(lowest @ up), abs=1e-12)
+    with pytest.raises(ValueError, match="free fall"):
+        fuel_plane.up_direction((0.0, 0.0, 0.0))
+    assert fuel_plane.wet_moments(tank, up, float(lowest @ up) - 1.0)[0] == 0.0
+
+
+def test_the_height_search_safeguard_recovers_from_a_bad_cubic(monkeypatch):
+    # if the bracket's cubic were solved wrongly, the volume check sends the search to
+    # bisection: the height still holds the volume
+    tank = random_tank(np.random.default_rng(4))
+    up = fuel_plane.up_direction((0.2, 0.1, -1.0))
+    capacity = tetrahedra.polyhedron(tank.vertices, tank.faces).mass
+    good = fuel_plane.height_of_volume(tank, up, 0.3 * capacity)
+    monkeypatch.setattr(fuel_plane, "_solve_monotone_cubic", lambda knots, values, target: knots[0])
+    bad = fuel_plane.height_of_volume(tank, up, 0.3 * capacity)
+    assert bad == pytest.approx(good, abs=1e-9)
+    assert fuel_plane.wet_volume(tank, up, bad) == pytest.approx(0.3 * capacity, rel=1e-10)
