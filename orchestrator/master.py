@@ -18,7 +18,9 @@ Schemes (``algorithm``):
 
 Inputs are held over a step (``extrapolation=0``) or extrapolated linearly from the last
 two communication points to the middle of each (sub-)step (``extrapolation=1``; for
-Gauss-Seidel sources that already stepped, interpolated). A component with
+Gauss-Seidel sources that already stepped, interpolated; an extrapolated value is kept
+within the input's declared [min, max], so a source that steps to a bound, such as a
+fuel supply falling to 0, does not overshoot it). A component with
 ``step_divisor = d`` takes d sub-steps per macro step (multirate).
 
 The coupling error of a step is estimated per connection as the difference between the
@@ -48,6 +50,18 @@ from .system import System, SystemDefinitionError
 ALGORITHMS = ("jacobi", "gauss-seidel", "iterative")
 SAFETY = 0.9                      #: step-size safety factor
 SMALLEST_FACTOR, LARGEST_FACTOR = 0.2, 5.0   #: limits of one step-size change
+
+
+def _input_bounds(c, connections) -> tuple[np.ndarray, np.ndarray] | None:
+    """(min, max) of the connected inputs of ``c`` in binding order; None when unbounded."""
+    variables = c.instance.variables
+    low = np.array([_bound(variables[conn.end_connector].min, -np.inf) for conn in connections])
+    high = np.array([_bound(variables[conn.end_connector].max, np.inf) for conn in connections])
+    return (low, high) if np.any(np.isfinite(low)) or np.any(np.isfinite(high)) else None
+
+
+def _bound(text, default: float) -> float:
+    return default if text in (None, "") else float(text)
 
 
 def pi_step_factor(error: float, previous: float, order: int) -> float:
@@ -224,6 +238,7 @@ class Master:
             c._sources = self.source[rows]
             c._factor, c._offset = self.factor[rows], self.offset[rows]
             c._coupled_inputs = self.U[c.inputs.start:c.inputs.start + c._coupled]
+            c._bounds = _input_bounds(c, connected[c.name])
         self.error = CouplingError(self.labels, self.options.atol, self.options.rtol,
                                    nominal=np.array(nominals))
 
@@ -463,6 +478,8 @@ class Master:
                 if k == 0 or not hold:
                     Y = self._source_values(t + (k + 0.5) * h, H, stepped)
                     self._gather(c, Y)
+                    if c._bounds is not None and not hold:   # extrapolated past a bound
+                        np.clip(c._coupled_inputs, *c._bounds, out=c._coupled_inputs)
                     c.set_inputs(t + k * h)
                 used[rows] += self.U[c.inputs.start:c.inputs.start + c._coupled] / d
                 c.do_step(t + k * h, h)
