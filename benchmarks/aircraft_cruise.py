@@ -16,6 +16,7 @@ import argparse
 import collections
 import time
 
+from orchestrator.aircraft.flights import OPTIONS
 from orchestrator.aircraft.systems import system_path
 from orchestrator.master import Master, MasterOptions
 from orchestrator.ssp import load_system
@@ -28,10 +29,13 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--seconds", type=float, default=120.0, help="simulated seconds timed")
     parser.add_argument("--engine", default="turbofan", choices=("turbofan", "turbojet"))
+    parser.add_argument("--extrapolation", type=int, default=OPTIONS.extrapolation, choices=(0, 1),
+                        help="the flights' default: 1")
     args = parser.parse_args()
 
     system = load_system(system_path(args.engine))
-    master = Master(system, MasterOptions(algorithm="gauss-seidel", step_size=STEP))
+    master = Master(system, MasterOptions(algorithm="gauss-seidel", step_size=STEP,
+                                          extrapolation=args.extrapolation))
     master.initialize()
     spent = collections.Counter()
     for c in master.components.values():

@@ -27,6 +27,9 @@ from .systems import SSP_DIR, started_system, system_path
 
 CATALOGUE = SSP_DIR / "scenarios" / "flights.toml"
 STEP = 0.02
+#: Gauss-Seidel at 20 ms with linearly extrapolated inputs: held inputs make the
+#: airframe-structure loop unstable at this step (README, "Coupling")
+OPTIONS = MasterOptions(algorithm="gauss-seidel", step_size=STEP, extrapolation=1)
 _KEYS = {"description", "stop_time", "scenario", "decimation", "parameters", "start", "loading",
          "figures"}
 #: what every flight records besides its figures' variables
@@ -118,7 +121,7 @@ def fly(name: str, engine: str = "turbofan", out: Path = Path("flights"), *,
     output = out / f"{name}_{engine}.h5"
     record = RECORDED + [v for figure in flight.figures for v in figure]
     run = simulate(system, stop_time=stop_time or flight.stop_time,
-                   options=MasterOptions(algorithm="gauss-seidel", step_size=STEP),
+                   options=OPTIONS,
                    parameters=flight.parameters, scenario=flight.scenario, output=output,
                    record=sorted(set(record)), decimation=flight.decimation, progress=progress)
     figures = []
