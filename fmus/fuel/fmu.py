@@ -53,6 +53,10 @@ def _ports() -> PortTable:
         Input("accel_z", "m/s2", _FORCE[2], "specific force at the CG, body z"),
         Input("fuel_temperature", "K", _DATA.reference_temperature,
               "bulk fuel temperature (sets density)", min=low, max=high),
+        Input("feed_valve_1", "1", 1.0, "engine 1's fuel shut-off valve: 1 open, 0 shut",
+              min=0.0, max=1.0),
+        Input("feed_valve_2", "1", 1.0, "engine 2's fuel shut-off valve: 1 open, 0 shut",
+              min=0.0, max=1.0),
         Parameter("fuel_type", None, _DATA.fuel_type, f"fuel grade: {grades}", type="Integer",
                   min=1, max=len(GRADES)),
         Parameter("initial_fuel_mass", "kg", _DATA.default_mass,
@@ -154,7 +158,11 @@ class FuelSystemSlave(UnitSlave):
         system.masses = self._masses
         delivered = system.draw(requests, self.crossfeed)
         self._burnt += sum(delivered)
-        self.fuel_supply_1, self.fuel_supply_2 = system.supply(requests, delivered, self.crossfeed)
+        supply = system.supply(requests, delivered, self.crossfeed)
+        # the demand is what the engine burnt (delivered in full, so mass is conserved); a
+        # valve passes its share of what the tanks can deliver from now on: shut, it starves
+        self.fuel_supply_1 = supply[0] * self.feed_valve_1
+        self.fuel_supply_2 = supply[1] * self.feed_valve_2
         self._up = list(self._direction())
         self._publish()
 

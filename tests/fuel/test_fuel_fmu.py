@@ -182,3 +182,18 @@ def test_consistency_specific_force_starts_at_the_airframes_default_trim(built):
     starts = [float(fuel.variables[n].start) for n in ("accel_x", "accel_y", "accel_z")]
     fuel.free()
     assert starts == pytest.approx(trimmed, abs=1e-5)
+
+
+def test_a_shut_feed_valve_starves_its_engine_and_the_fuel_it_was_given_is_still_counted(built):
+    instance = started(built)
+    start = instance.get("fuel_mass")[0]
+    steps(instance, 5, inputs={"fuel_demand_1": 1.0, "fuel_demand_2": 1.0, "feed_valve_1": 0.0})
+    supply_1, supply_2, mass, burnt = instance.get("fuel_supply_1", "fuel_supply_2", "fuel_mass",
+                                                    "fuel_burnt")
+    assert (supply_1, supply_2) == (0.0, 1.0)
+    # the demands are what the engines burnt over those steps: delivered in full
+    assert burnt == pytest.approx(5 * H * 2.0, rel=1e-12)
+    assert start - mass == pytest.approx(burnt, rel=1e-9)
+    steps(instance, 1, start=5 * H, inputs={"feed_valve_1": 1.0})
+    assert instance.get("fuel_supply_1")[0] == 1.0          # open again: it can relight
+    instance.free()
