@@ -116,7 +116,9 @@ class Aerodynamics:
         self._fin_force = self.s_f * self.a_f
         self._half_span = 0.5 * self.b
         self._arm_ea = self.x_wb - self.x_ea
-        self.configure(0.0, 0.0, 0.0, 0.0, 0.0, 0.0, self.x_wb, 0.0, 0.0)
+        # a neutral configuration until the first configure() (the flight model configures
+        # before any evaluation, so these values are never used: no mutations)
+        self.configure(0.0, 0.0, 0.0, 0.0, 0.0, 0.0, self.x_wb, 0.0, 0.0)  # pragma: no mutate
 
     # ------------------------------------------------------------------ configuration
     def configure(self, delta_t, xi, zeta, flap, twist_stbd, twist_port, x_cg, y_cg, z_cg):

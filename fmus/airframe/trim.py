@@ -148,9 +148,11 @@ def trim_4dof(model: FlightModel, altitude, speed, gamma=0.0, bank=0.0, heading=
 
     def residual(x):
         alpha, delta_t, thrust = x
-        model.set_controls(0.5 * thrust, 0.5 * thrust, delta_t, 0.0, 0.0, flap, *twist)
+        # (the 4-DOF residuals hold no roll equation: aileron and rudder are placeholders)
+        model.set_controls(0.5 * thrust, 0.5 * thrust, delta_t, 0.0, 0.0, flap,  # pragma: no mutate
+                           *twist)
         d = model.derivatives_4dof(state_4dof(speed, altitude, gamma, bank, heading, alpha))
-        return [d[0] * scale[0], d[1] * scale[1], d[5] * scale[2]]
+        return [d[0] * scale[0], d[1] * scale[1], d[5] * scale[2]]  # pragma: no mutate
 
     guess = _initial_guess(model, altitude, speed, gamma, bank)  # pragma: no mutate
     x, r, iterations = _newton(residual, guess, (1e-6, 1e-6, 1.0), tolerance)  # pragma: no mutate

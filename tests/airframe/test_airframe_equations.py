@@ -111,7 +111,8 @@ def test_6dof_derivatives_are_newton_euler_in_body_axes_at_non_zero_rates(produc
     model = default_model()
     trim(model, 6, CRUISE_ALTITUDE, CRUISE_SPEED)
     if products:   # the default aircraft is symmetric (I_xy = I_yz = 0): give it all six
-        model.set_mass(model.mass_properties._replace(ixy=3.0e4, iyz=-2.0e4), reconfigure=False)
+        model.set_mass(model.mass_properties._replace(ixy=3.0e4, iyz=-2.0e4, y=0.1),
+                       reconfigure=False)
     model.adjust_controls(xi=0.02, zeta=-0.01, thrust_1=model.thrust_1 * 1.2)
     body_to_ned = Rotation.from_euler("ZYX", [YAW, PITCH, ROLL])
     e = np.array(quaternion_from_euler(ROLL, PITCH, YAW))
@@ -244,3 +245,32 @@ def test_euler_angles_at_a_vertical_attitude_survive_rounding(sign):
     s = math.sqrt(0.5)
     roll, pitch, yaw = euler_from_quaternion(s, 0.0, sign * s, 0.0)
     assert pitch == sign * math.pi / 2
+
+
+def test_a_new_flight_model_has_no_thrust_and_neutral_controls_and_checks_its_mass():
+    from fmus.airframe.equations_of_motion import FlightModel
+    from airframe_setup import AIRCRAFT
+    model = FlightModel(AIRCRAFT)
+    assert (model.thrust_1, model.thrust_2, model.delta_t, model.xi, model.zeta, model.flap,
+            model.twist_stbd, model.twist_port) == (0.0,) * 8
+    model.set_controls(1.0, 2.0, 0.01, 0.02, 0.03, 0.04)
+    assert (model.twist_stbd, model.twist_port) == (0.0, 0.0)
+    light = model.mass_properties._replace(mass=0.5)
+    model.set_mass(light)                            # half a kilogram is a mass
+    with pytest.raises(ValueError, match="total mass 0 kg is not positive"):
+        model.set_mass(light._replace(mass=0.0))
+    with pytest.raises(ValueError, match="not positive definite"):
+        model.set_mass(light._replace(ixx=0.0, iyy=0.0, izz=0.0, ixy=0.0, ixz=0.0, iyz=0.0))
+
+
+def test_4dof_wind_axis_yaw_rate_out_of_trim():
+    # r_w = -gamma_dot sin(mu) + chi_dot cos(gamma) cos(mu) at a state that is not steady
+    model = default_model()
+    trim(model, 4, CRUISE_ALTITUDE, CRUISE_SPEED)
+    state = [220.0, 0.1, 0.3, 0.4, 0.01, 0.02, 0.05, 0.0, 0.0, 10000.0]
+    d, extra = model.derivatives_4dof(state, detail=True)
+    assert d[1] != 0.0
+    assert extra["rates"][2] == pytest.approx(-d[1] * math.sin(0.4) + d[2] * math.cos(0.1)
+                                              * math.cos(0.4), rel=1e-12)
+    loads = extra["loads"]
+    assert loads[0] + loads[1] + loads[4] == pytest.approx(extra["lift"], rel=1e-12)

@@ -151,3 +151,35 @@ def test_a_sideslipping_6dof_state_flies_the_asked_flight_path_angle():
     ned = Rotation.from_quat([e1, e2, e3, e0]).apply(s[:3])
     assert math.asin(-ned[2] / speed) == pytest.approx(gamma, abs=1e-12)
     assert s[10:13] == [0.0, 0.0, 5000.0] and s[3:6] == [0.0, 0.0, 0.0]
+
+
+def test_stall_limits_by_hand():
+    from fmus.airframe.trim import cl_max, stall_problems, state_4dof
+    from fmus.common.isa import atmosphere
+    assert cl_max(default_model().aero.data_values, 0.5) == pytest.approx(1.40 + 1.60 * 0.5)
+    model = default_model()
+    model.set_controls(0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+    _, _, rho, sound = atmosphere(11000.0)
+    k = model.aero.compressibility(110.0 / sound)
+    expected = k * 5.0 * (0.45 + 0.034907)         # C_L,WB = k_M a_WB (alpha - alpha_0)
+    problems = stall_problems(model, 0.45, 110.0, 11000.0)
+    assert problems[0].startswith(f"wing-body C_L {expected:.3f} exceeds C_Lmax 1.400")
+    assert problems[1].startswith("angle of attack 25.78 deg exceeds the stall angle alpha_stall 15.00")
+    assert len(stall_problems(model, 0.3, 110.0, 11000.0)) == 1     # C_L 1.26: alpha only
+    assert stall_problems(model, 0.1, 230.0, 11000.0) == []
+    assert state_4dof(200.0, 5000.0, 0.1, 0.0, 0.2, 0.05) == [200.0, 0.1, 0.2, 0.0, 0.0, 0.0, 0.05,
+                                                              0.0, 0.0, 5000.0]
+
+
+def test_newton_says_when_it_does_not_converge():
+    from fmus.airframe.trim import TrimError, _newton
+    # x^2 + 1 has no zero: one Newton step from 1 lands at 0, residual 1
+    with pytest.raises(TrimError, match=r"did not converge: residual 1 of the weight"):
+        _newton(lambda x: [x[0] * x[0] + 1.0], [1.0], (1e-6,), 1e-12, max_iterations=1)
+
+
+def test_trim_4dof_reports_its_iterations_and_residuals():
+    from fmus.airframe.trim import trim_4dof
+    solution = trim_4dof(default_model(), 3000.0, 150.0, gamma=0.05)
+    assert solution.iterations > 0 and len(solution.residuals) == 3
+    assert max(abs(r) for r in solution.residuals) == solution.residual < 1e-9
