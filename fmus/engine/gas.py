@@ -367,12 +367,10 @@ def _solve(target, mixture, t, entropy, what):
             step = (t * (c[5] + t * (c[6] + t * (c[7] + t * (c[8] + t * c[9])))) + c[10]
                     - target) / cp_t
         t_new = t - step
+        if t_new > T_LIMIT:
+            break   # from a start at or below T_LIMIT, monotone Newton rises only if no root
         if t_new < T_MIN:
-            t_new = T_MIN
-        elif t_new > T_LIMIT:
-            if t == T_LIMIT:
-                break
-            t_new = T_LIMIT
+            t_new = T_MIN   # safety net for phi (log); the starts lie above the roots
         if abs(step) < _NEWTON_STEP_TOLERANCE:
             return t_new
         t = t_new
