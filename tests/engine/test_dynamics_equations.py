@@ -100,3 +100,34 @@ def test_shaft_rate_uses_the_minimum_speed_when_run_down():
     y[0] = 0.04
     slower = engine.rates(y, engine.design_inlet, engine.design_fuel_flow)[0]
     assert math.isfinite(fast) and math.isfinite(slower)
+
+
+def test_turbojet_performance_fields_at_a_cold_off_design_state():
+    """At the cruise inlet (T01 far from the design's 320 K) the reported quantities follow
+    their definitions: corrected speeds N sqrt(T01,d/T01) and N sqrt(T03,d/T03), Q1, the
+    turbine flow from its map, net = gross - ram with ram = W1 V, EGT = T04."""
+    from fmus.common import isa
+    from fmus.engine.inlet import inlet_conditions
+    engine = Turbojet()
+    t, p = isa.temperature_pressure(11000.0)
+    inlet = inlet_conditions(p, t, 0.78)
+    y = engine.similar_state(inlet)
+    y = [y[0] * 0.95, y[1] * 1.01, y[2] * 0.99, y[3], y[4] * 1.02]
+    wf = 0.5
+    perf = engine.performance(y, inlet, wf)
+    s = {st.name: st for st in perf.stations}
+    n_c, q1, pr = perf.compressor_point
+    assert n_c == pytest.approx(y[0] * math.sqrt(320.0 / inlet.temperature), rel=1e-14)
+    assert q1 == pytest.approx(y[1] * math.sqrt(inlet.temperature) / inlet.pressure, rel=1e-14)
+    assert pr == pytest.approx(y[2] / inlet.pressure, rel=1e-14)
+    q3, _ = engine.turbine_map.flow(y[0] * math.sqrt(1450.0 / y[4]), s["3"].pressure / y[3])
+    assert s["3"].mass_flow == pytest.approx(q3 * s["3"].pressure / math.sqrt(y[4]), rel=1e-13)
+    assert perf.ram_drag == pytest.approx(y[1] * inlet.flight_speed, rel=1e-14)
+    assert perf.gross_thrust - perf.ram_drag == pytest.approx(perf.net_thrust, rel=1e-14)
+    assert perf.gross_thrust > perf.net_thrust > 0.0
+    assert perf.exhaust_gas_temperature == s["4"].temperature == s["5"].temperature
+    assert perf.shaft_speed == perf.shaft_speed_lp == y[0]
+    assert perf.inlet_mass_flow == y[1] == s["1"].mass_flow == s["2"].mass_flow
+    assert s["1"].temperature == inlet.temperature and s["4"].far == s["5"].far == pytest.approx(wf / y[1])
+    assert s["4"].mass_flow == s["3"].mass_flow and s["4"].pressure == y[3]
+    assert engine.outputs(y, inlet, wf)[1:] == (perf.gross_thrust, y[1], s["4"].temperature, y[0], y[0])
