@@ -265,7 +265,12 @@ def test_heights_of_many_volumes_hold_those_volumes():
     capacity = tetrahedra.polyhedron(tank.vertices, tank.faces).mass
     # tiny volumes too: they fall in the lowest bracket (a corner wedge)
     volumes = np.concatenate([[0.0, 1e-6 * capacity, 1e-3 * capacity], np.linspace(0.0, capacity, 17)[1:]])
+    volumes = np.concatenate([volumes[:-1], [0.999999 * capacity, capacity]])
     heights = fuel_plane.heights_of_volumes(tank, up, volumes, capacity)
+    assert len(heights) == len(volumes)
+    # any order: a full volume first does not end the list
+    assert fuel_plane.heights_of_volumes(tank, up, [capacity, 0.5 * capacity], capacity)[1] == \
+        pytest.approx(fuel_plane.height_of_volume(tank, up, 0.5 * capacity, capacity), abs=1e-12)
     levels = tank.vertices @ up
     assert heights[0] == levels.min() and heights[-1] == levels.max()
     for v, h in zip(volumes[1:-1], heights[1:-1]):
