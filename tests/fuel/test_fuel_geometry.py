@@ -327,3 +327,21 @@ def test_the_height_search_safeguard_recovers_from_a_bad_cubic(monkeypatch):
     bad = fuel_plane.height_of_volume(tank, up, 0.3 * capacity)
     assert bad == pytest.approx(good, abs=1e-9)
     assert fuel_plane.wet_volume(tank, up, bad) == pytest.approx(0.3 * capacity, rel=1e-10)
+
+
+def test_the_height_search_needs_no_fallback(monkeypatch):
+    # cost contract: bisection over the vertex heights, two interior points of the
+    # bracket, one check; a Newton solve that failed would fall back to ~40 bisections
+    calls = []
+    real = fuel_plane.wet_volume
+    monkeypatch.setattr(fuel_plane, "wet_volume", lambda *a: calls.append(1) or real(*a))
+    rng = np.random.default_rng(8)
+    for _ in range(6):
+        tank = random_tank(rng)
+        up = fuel_plane.up_direction(rng.normal(size=3))
+        capacity = tetrahedra.polyhedron(tank.vertices, tank.faces).mass
+        levels = len(np.unique(tank.vertices @ up))
+        calls.clear()
+        h = fuel_plane.height_of_volume(tank, up, rng.uniform(0.05, 0.95) * capacity, capacity)
+        assert len(calls) <= math.ceil(math.log2(levels)) + 3
+        assert math.isfinite(h)
