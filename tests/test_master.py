@@ -141,6 +141,11 @@ def test_adaptive_runs_take_far_fewer_steps_at_the_same_accuracy(built, extrapol
                               atol=1e-4 if extrapolation == 0 else 1e-6)
     assert error < largest_error                      # against the closed form
     assert report["accepted_steps"] < most_steps
+    if extrapolation == 0:
+        # held inputs from a source at rest (v = 0) have a relative error of 1/2 in the
+        # first step: it shrinks to the default smallest step, step_size / 1000, after the
+        # rejections 0.2^k needs to get there from 0.01 (5); the run then grows away from it
+        assert report["smallest_step"] == 0.01 / 1000.0 and report["rejected_steps"] == 5
     assert report["coupling_error"]["max_scaled"] < 1.0 or report["smallest_step"] <= 1e-5
 
 
