@@ -34,7 +34,7 @@ def test_a_turbofan_replaces_a_turbojet_and_the_system_runs(built, tmp_path):
         assert result.status == "completed", result.reason
         results[label] = read_results(tmp_path / f"{label}.csv")
     # both start at their cruise steady state, tuned to the same thrust (half the trim
-    # thrust, 28 465 N) and holding it (to 1e-8), so the mount moves identically
+    # thrust, 28 454 N) and holding it (to 1e-8), so the mount moves identically
     for label in results:
         assert results[label]["mount.x"][-1] > 0.005
     assert results["turbofan"]["mount.x"] == pytest.approx(results["turbojet"]["mount.x"], rel=1e-6, abs=1e-12)
