@@ -12,9 +12,10 @@ positive rudder nose left):
 * heading and wing leveller: ``phi_c = clip(k_psi wrap(psi_t - psi), +-bank_limit)``, or
   ``atan(V omega_c / g)`` for a commanded turn rate, or 0 (wing leveller alone);
   ``aileron = k_phi (phi_c - phi) - k_p p``;
-* yaw damper and turn coordinator: ``rudder = k_r (r - g sin(phi) cos(theta) / V) + k_beta beta``.
+* yaw damper and turn coordinator: ``rudder = k_r (r - g sin(phi) cos(theta) / V) + k_beta beta
+  + k_beta_i z_beta`` (the integral trims out a steady sideslip, e.g. of asymmetric thrust).
 
-Integrators (``z_vs``, ``z_v``) advance over each communication step and stop while
+Integrators (``z_vs``, ``z_v``, ``z_beta``) advance over each communication step and stop while
 their loop's output is saturated in the direction the error pushes it (conditional
 integration: anti-windup). Outputs are limited in magnitude and, between communication
 points, in rate. At engagement every error is zero at a trimmed start (targets at the
@@ -93,12 +94,13 @@ class ControlLaw:
         self.pitch_reference = measured.pitch
         self.vertical_speed_integral = 0.0
         self.airspeed_integral = 0.0
+        self.sideslip_integral = 0.0
         self.heading_target = settings.target_heading
         self.previous = None          # outputs at the last communication point
         self.previous_step = 0.0      # the step that followed it (for the rate limits)
 
     _STATE = ("pitch_reference", "vertical_speed_integral", "airspeed_integral",
-              "heading_target", "previous", "previous_step")
+              "sideslip_integral", "heading_target", "previous", "previous_step")
 
     @property
     def state(self) -> dict:
@@ -163,7 +165,8 @@ class ControlLaw:
                        - k["roll_rate_gain"] * m.p)
         if s.yaw_damper:
             coordinated = G0 * math.sin(m.roll) * math.cos(m.pitch) / max(m.airspeed, 1.0)
-            rudder = k["yaw_rate_gain"] * (m.r - coordinated) + k["sideslip_gain"] * m.beta
+            rudder = (k["yaw_rate_gain"] * (m.r - coordinated) + k["sideslip_gain"] * m.beta
+                      + k["sideslip_integral_gain"] * self.sideslip_integral)
         wanted = (elevator + c.elevator, aileron + c.aileron, rudder + c.rudder,
                   throttle + c.throttle)
         bounds = ((-lim["elevator_limit"], lim["elevator_limit"]),
@@ -199,6 +202,11 @@ class ControlLaw:
                       (error < 0.0 and out[3] <= lim["throttle_min"])
             if not pushing:
                 self.airspeed_integral += error * step
+        if s.yaw_damper:
+            pushing = abs(out[2]) >= lim["rudder_limit"] and \
+                out[2] * self.settings.gains["sideslip_integral_gain"] * m.beta > 0.0
+            if not pushing:
+                self.sideslip_integral += m.beta * step
         if c.turn_rate:   # after a commanded turn, hold the heading it ends on
             self.heading_target = wrap(m.yaw - c.heading_offset)
         self.previous = list(out)

@@ -162,6 +162,7 @@ def design(linear: LinearAirframe, targets: dict[str, float]) -> Design:
         yaw_rate_gain=k_r, sideslip_gain=k_beta, roll_gain=k_phi, roll_rate_gain=k_p,
         pitch_gain=k_theta, pitch_rate_gain=k_q, vertical_speed_gain=k_vs,
         vertical_speed_integral_gain=k_vs_i, airspeed_gain=k_v, airspeed_integral_gain=k_v_i,
+        sideslip_integral_gain=k_beta / targets["sideslip_integral_time"],
         altitude_gain=targets["vertical_speed_frequency"] / targets["loop_separation"],
         heading_gain=speed / (g * targets["heading_time_constant"]),
     )
@@ -170,7 +171,7 @@ def design(linear: LinearAirframe, targets: dict[str, float]) -> Design:
 
 
 def closed_loop(linear: LinearAirframe, gains: dict[str, float]) -> np.ndarray:
-    """The whole closed loop, every mode engaged, as one matrix on (x, z_vs, z_v).
+    """The whole closed loop, every mode engaged, as one matrix on (x, z_vs, z_v, z_beta).
 
     Built from the control law's equations directly (not from the loop-by-loop design),
     with the altitude and heading loops closed too, so its eigenvalues check the design.
@@ -189,11 +190,16 @@ def closed_loop(linear: LinearAirframe, gains: dict[str, float]) -> np.ndarray:
                - k["roll_rate_gain"] * unit[P])
     rudder = (k["yaw_rate_gain"] * (unit[R] - g * math.cos(linear.pitch) / linear.speed * unit[PHI])
               + k["sideslip_gain"] * unit[V] / linear.speed)
+    rudder = rudder[:n + 2]
     thrust = -k["airspeed_gain"] * airspeed + k["airspeed_integral_gain"] * unit[n + 1]
-    controls = np.array([tail, aileron, rudder, thrust])          # u = K (x, z)
-    closed = np.zeros((n + 2, n + 2))
+    size = n + 3                                                  # x, z_vs, z_v, z_beta
+    pad = lambda row: np.r_[row, np.zeros(size - len(row))]       # noqa: E731
+    rudder = pad(rudder) + k["sideslip_integral_gain"] * np.eye(size)[n + 2]
+    controls = np.array([pad(tail), pad(aileron), rudder, pad(thrust)])   # u = K (x, z)
+    closed = np.zeros((size, size))
     closed[:n, :n] = a
     closed[:n] += b @ controls
-    closed[n] = vs_error
-    closed[n + 1] = -airspeed
+    closed[n] = pad(vs_error)
+    closed[n + 1] = -pad(airspeed)
+    closed[n + 2, V] = 1.0 / linear.speed                        # z_beta' = beta = v / V
     return closed

@@ -38,7 +38,7 @@ _MODES = tuple(_DATA["modes"])
 _GAINS = tuple(_DATA["gains"])
 _LIMITS = tuple(_DATA["limits"])
 
-_GAIN_UNITS = {"yaw_rate_gain": "s", "roll_rate_gain": "s", "pitch_rate_gain": "s",
+_GAIN_UNITS = {"sideslip_integral_gain": "1/s", "yaw_rate_gain": "s", "roll_rate_gain": "s", "pitch_rate_gain": "s",
                "vertical_speed_gain": "s/m", "vertical_speed_integral_gain": "1/m",
                "airspeed_gain": "N.s/m", "airspeed_integral_gain": "N/m",
                "altitude_gain": "1/s"}
@@ -47,6 +47,7 @@ _LIMIT_UNITS = {"throttle_min": "1", "throttle_max": "1", "throttle_rate": "1/s"
 _DESCRIPTIONS = {
     "yaw_rate_gain": "rudder per yaw rate beyond the coordinated-turn rate",
     "sideslip_gain": "rudder per sideslip angle",
+    "sideslip_integral_gain": "rudder per integral of the sideslip angle",
     "roll_gain": "aileron per bank-angle error",
     "roll_rate_gain": "aileron per roll rate",
     "pitch_gain": "tail angle per pitch-attitude error",

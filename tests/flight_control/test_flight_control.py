@@ -227,7 +227,8 @@ def test_heading_change_is_a_coordinated_turn_within_the_bank_limit(built):
     # the yaw damper keeps the turn coordinated: adverse yaw at the roll-in (no aileron-rudder
     # interconnect) peaks near 1.2 deg; in the turn and the roll-out sideslip stays small
     assert np.max(np.abs(run[:, 4])) < math.radians(1.5)
-    assert np.max(np.abs(run[400:, 4])) < math.radians(0.2)   # from t = 8 s
+    # from t = 8 s; the sideslip integral unwinds what it stored at the roll-in
+    assert np.max(np.abs(run[400:, 4])) < math.radians(0.3)
     assert np.max(np.abs(run[:, 0] - 11000.0)) < 15.0
 
 
@@ -239,3 +240,17 @@ def test_commanded_turn_rate_sets_the_bank_of_a_coordinated_turn(built):
     assert np.mean(turn_rate) == pytest.approx(rate, rel=0.03)
     bank = math.atan(run[-1, 2] * rate / 9.80665)        # coordinated: tan(phi) = V omega / g
     assert run[-1, 1] == pytest.approx(bank, rel=0.05)
+
+
+def test_the_sideslip_integral_trims_out_a_steady_sideslip():
+    law, m = _law()
+    m.beta = 0.01                      # wind from the right: rudder negative, nose right
+    first = law.outputs(m, Commands())[2]
+    for _ in range(50):                # 1 s
+        law.advance(m, Commands(), H)
+    k = DATA["gains"]
+    assert law.sideslip_integral == pytest.approx(0.01 * 50 * H)
+    assert first == pytest.approx(k["sideslip_gain"] * 0.01)
+    law.previous = None                # no rate limit for this reading
+    assert law.outputs(m, Commands())[2] == pytest.approx(
+        k["sideslip_gain"] * 0.01 + k["sideslip_integral_gain"] * 0.01)
