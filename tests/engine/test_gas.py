@@ -318,6 +318,17 @@ def test_expansion_ending_below_t_min():
     assert t2 < t2p < gas.T_MIN
 
 
+def test_the_whole_accepted_temperature_range_gives_values():
+    # (0, 6000] K: cp is held below T_MIN down to any positive temperature, and the NASA
+    # fits of air's species hold to 6000 K (Cantera on the same data)
+    assert gas.cp(0.5, 0.0) == gas.cp(gas.T_MIN, 0.0)
+    assert gas.cp(6000.0, 0.0) == pytest.approx(_state(_nasa, 6000.0, 0.0)["cp"],
+                                                rel=CONSTANTS_TOLERANCE)
+    # and far up to FAR_LIMIT = 1 (extrapolation: mostly unburnt vapour)
+    assert gas.cp(300.0, 1.0) == pytest.approx(_state(_nasa, 300.0, 1.0)["cp"],
+                                               rel=CONSTANTS_TOLERANCE)
+
+
 def test_below_t_min_cp_is_held_constant_as_eq_5_112_assumes():
     cp_min = gas.cp(gas.T_MIN, 0.02)
     assert gas.cp(180.0, 0.02) == cp_min
