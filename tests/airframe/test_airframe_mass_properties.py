@@ -118,3 +118,9 @@ def test_cuboid_inertia_by_hand_and_the_tensor_of_all_products():
     assert (block.ixx, block.iyy, block.izz) == pytest.approx((25.0, 20.0, 13.0), rel=1e-15)
     j = MassProperties(1.0, 0, 0, 0, 10.0, 20.0, 30.0, 1.0, 2.0, 3.0).tensor()
     assert j == [[10.0, -1.0, -2.0], [-1.0, 20.0, -3.0], [-2.0, -3.0, 30.0]]   # 6.79
+
+
+def test_removing_everything_is_refused_with_the_reason():
+    whole = point_mass(2.0, 0.1, 0.2, 0.3)
+    with pytest.raises(ValueError, match="remaining mass 0 kg is not positive"):
+        remove(whole, whole)
