@@ -39,7 +39,7 @@ def main() -> None:
     master.initialize()
     spent = collections.Counter()
     for c in master.components.values():
-        for method in ("advance", "set_inputs", "read_outputs"):
+        for method in ("advance", "do_step", "set_inputs", "read_outputs"):
             call = getattr(c, method)
 
             def timed(*a, _call=call, _name=c.name, **k):
