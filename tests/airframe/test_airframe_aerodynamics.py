@@ -245,3 +245,26 @@ def test_the_reference_mach_of_the_lift_slopes_is_checked():
     for bad in (1.2, -0.1):
         with pytest.raises(ValueError, match="lift_slope_mach"):
             Aerodynamics(AIRCRAFT.replace(lift_slope_mach=bad))
+
+
+def test_flap_and_asymmetric_twist_terms_by_hand():
+    base = forces()
+    flapped = forces(flap=0.1)
+    # flap: C_L,F = 1.2, C_M,F = -0.25, C_D,F = 0.35 per rad^2, downwash 0.15 per rad (k_M 1)
+    tail_change = QBAR * 40 * 3.5 * (-0.15 * 0.1)
+    assert flapped[6][4] - base[6][4] == pytest.approx(tail_change, rel=1e-9)
+    wing_change = QBAR * 180 * 1.2 * 0.1
+    assert flapped[0] - base[0] == pytest.approx(wing_change + tail_change, rel=1e-9)
+    cl_wb = [(f[0] - f[6][4]) / (QBAR * 180) for f in (base, flapped)]
+    cl_t = [f[6][4] / (QBAR * 40) for f in (base, flapped)]
+    wave = [20 * max(0.0, MACH_REF - aero().critical_mach(cw)) ** 4 for cw in cl_wb]
+    drag = [QBAR * 180 * (0.018 + 0.35 * flap ** 2 + 0.047 * cw ** 2 + w)
+            + QBAR * 40 * 0.0942 * ct ** 2
+            for flap, cw, ct, w in zip((0.0, 0.1), cl_wb, cl_t, wave)]
+    assert flapped[1] - base[1] == pytest.approx(drag[1] - drag[0], rel=1e-9)
+    moment_change = (QBAR * 180 * 5.31 * -0.25 * 0.1 + wing_change * (1.44 - 0.12 * 5.31)
+                     - tail_change * (X_CG + 19.33))
+    assert flapped[4] - base[4] == pytest.approx(moment_change, rel=1e-9)
+    # twist 0.01 starboard only: the lift shift 0.5 q S a_WB 0.4 0.01 at y_MAC rolls left
+    twisted = forces(twist=(0.01, 0.0))
+    assert twisted[3] - base[3] == pytest.approx(-7.60 * 0.5 * QBAR * 180 * 5.0 * 0.4 * 0.01, rel=1e-9)
