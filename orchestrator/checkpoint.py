@@ -1,7 +1,7 @@
 """Checkpoints: every FMU's serialised state and the master's own state, in one zip file.
 
 ``checkpoint.json`` holds the master's state (time, step size, the output/input vectors
-and their history used for extrapolation, controller and error statistics, the scenario's
+and their history used for extrapolation, the Integer/Boolean/String signal values, controller and error statistics, the scenario's
 trigger state) encoded with the toolkit's exact state codec, plus the identity of each
 component (name and FMU guid), the parameter values and the coupling options, so a
 checkpoint is only restored into the system it came from (:meth:`Checkpoint.check_fits`
@@ -63,6 +63,7 @@ def _master_state(master: Master) -> dict:
                        "smallest": s.smallest, "largest": s.largest, "unconverged": s.unconverged},
         "error": {"max_abs": e.max_abs.copy(), "sum_sq": e.sum_sq.copy(),
                   "max_scaled": e.max_scaled, "steps": e.steps},
+        "sampled": list(master.sampled.values),    # Integer, Boolean, String signals
     }
 
 
@@ -228,4 +229,9 @@ def restore(master: Master, checkpoint: Checkpoint | str | Path) -> dict:
     master.error.start(master._gather_all(master.Y))
     for c in master.components.values():  # the FMUs' inputs as the master had set them
         c.set_inputs(master.time)
+    if "sampled" in state:                # written since Integer/Boolean/String signals were coupled
+        if len(state["sampled"]) != len(master.sampled.values):
+            raise CheckpointError(f"{path}: the system's Integer/Boolean/String signals differ "
+                                  "from the checkpoint's")
+        master.sampled.restore(state["sampled"], master.time)
     return document["extra"]

@@ -137,7 +137,8 @@ def _run(args) -> int:
             scenario=args.scenario, replace=replace,
             output=args.output, record=args.record, decimation=args.decimation,
             checkpoint_at=args.checkpoint_at or [], checkpoint_dir=args.checkpoint_dir,
-            resume=args.resume, progress=None if args.progress else False, report=args.report)
+            resume=args.resume, progress=None if args.progress else False, report=args.report,
+            allow_nonfinite=args.allow_nonfinite)
     finally:
         if system.resources is not None:    # the unpacked .ssp, at once (not at exit)
             system.resources.cleanup()
@@ -201,8 +202,11 @@ def _add_run(commands) -> None:
                      help="swap a component's FMU, after checking its ports (repeatable)")
     run.add_argument("--output", help="results file (.csv, .h5)")
     run.add_argument("--record", action="append", metavar="PATTERN",
-                     help="variables to record, glob patterns like 'airframe.*' (default: all outputs)")
+                     help="variables to record, glob patterns like 'airframe.*' (default: all outputs); "
+                          "parameters matched are recorded once, in the results' metadata")
     run.add_argument("--decimation", type=_whole(1), default=1, help="record every N-th step")
+    run.add_argument("--allow-nonfinite", action="store_true",
+                     help="run on when an output is NaN or infinite (default: the run fails there)")
     run.add_argument("--checkpoint-at", type=_real(), nargs="+", metavar="T",
                      help="save checkpoints at these times")
     run.add_argument("--checkpoint-dir", default="checkpoints", help="folder for checkpoints")

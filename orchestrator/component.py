@@ -23,6 +23,13 @@ _SET_OR_GET = ctypes.CFUNCTYPE(ctypes.c_int, ctypes.c_void_p, ctypes.c_void_p, c
                                ctypes.c_void_p)
 _DO_STEP = ctypes.CFUNCTYPE(ctypes.c_int, ctypes.c_void_p, ctypes.c_double, ctypes.c_double,
                             ctypes.c_int)
+_DO_STEP1 = ctypes.CFUNCTYPE(ctypes.c_int, ctypes.c_void_p, ctypes.c_double, ctypes.c_double,
+                             ctypes.c_char)      # fmiBoolean newStep is a char in FMI 1.0
+_SET_OR_GET3 = ctypes.CFUNCTYPE(ctypes.c_int, ctypes.c_void_p, ctypes.c_void_p, ctypes.c_size_t,
+                                ctypes.c_void_p, ctypes.c_size_t)   # fmi3Set/GetFloat64(..., nValues)
+_P_BOOL = ctypes.POINTER(ctypes.c_bool)
+_DO_STEP3 = ctypes.CFUNCTYPE(ctypes.c_int, ctypes.c_void_p, ctypes.c_double, ctypes.c_double,
+                             ctypes.c_bool, _P_BOOL, _P_BOOL, _P_BOOL, ctypes.POINTER(ctypes.c_double))
 
 
 @dataclass
@@ -63,10 +70,22 @@ class LiveComponent:
         # the hot-path functions with untyped pointer arguments: addresses are computed once
         # in bind(), so a call converts nothing (fmpy's typed prototypes check every argument)
         dll = instance.slave.dll
-        self._set_real = _SET_OR_GET(("fmi2SetReal", dll))
-        self._get_real = _SET_OR_GET(("fmi2GetReal", dll))
-        self._do_step = _DO_STEP(("fmi2DoStep", dll))
         self._handle = instance.slave.component
+        self.fmi_version = instance.fmi_version
+        if self.fmi_version == "1.0":
+            prefix = md.coSimulation.modelIdentifier + "_fmi"
+            self._set_real = _SET_OR_GET((prefix + "SetReal", dll))
+            self._get_real = _SET_OR_GET((prefix + "GetReal", dll))
+            step = _DO_STEP1((prefix + "DoStep", dll))
+            self._do_step = lambda handle, time, size, _new: step(handle, time, size, b"\x01")
+        elif self.fmi_version.startswith("3."):
+            self._set_real = _SET_OR_GET3(("fmi3SetFloat64", dll))
+            self._get_real = _SET_OR_GET3(("fmi3GetFloat64", dll))
+            self._do_step = self._fmi3_step(_DO_STEP3(("fmi3DoStep", dll)))
+        else:
+            self._set_real = _SET_OR_GET(("fmi2SetReal", dll))
+            self._get_real = _SET_OR_GET(("fmi2GetReal", dll))
+            self._do_step = _DO_STEP(("fmi2DoStep", dll))
         self._vr = instance.variables
 
     def _vr_array(self, names):
@@ -84,6 +103,22 @@ class LiveComponent:
                           outputs.ctypes.data + 8 * output_start)
         self._in_args = (self._handle, ctypes.addressof(self._in_vr), self._n_in,
                          inputs.ctypes.data + 8 * input_start)
+        if self.fmi_version.startswith("3."):   # fmi3Set/GetFloat64 also take nValues
+            self._out_args += (self._n_out,)
+            self._in_args += (self._n_in,)
+
+    def _fmi3_step(self, do_step):
+        """fmi3DoStep as the FMI 2.0 call: no early return asked for; a step the FMU ends
+        with terminateSimulation is an error (status 3) with its last messages."""
+        flags = [ctypes.c_bool() for _ in range(3)]
+        last = ctypes.c_double()
+        event, terminate, early = (ctypes.byref(f) for f in flags)
+        reached = ctypes.byref(last)
+
+        def step(handle, time, size, _new):
+            status = do_step(handle, time, size, False, event, terminate, early, reached)
+            return 3 if status <= OK_OR_WARNING and flags[1].value else status
+        return step
 
     # ------------------------------------------------------------------ hot path
     def set_inputs(self, time: float) -> None:

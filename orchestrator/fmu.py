@@ -1,4 +1,9 @@
-"""Low-level layer: one FMI 2.0 co-simulation instance through fmpy's ``FMU2Slave``.
+"""Low-level layer: one co-simulation instance through fmpy's ``FMU2Slave`` (FMI 2.0), or
+``FMU1Slave``/``FMU3Slave`` behind the same calls (:mod:`orchestrator.slaves`).
+
+Variable types are the master's FMI 2.0 names (FMI 3.0 Float64 is Real, Int32 is
+Integer, ...: :mod:`orchestrator.ssp.fmu_versions`); :meth:`FmuInstance.getter` and
+:meth:`~FmuInstance.setter` call the right function for a variable's own type.
 
 The FMU is extracted safely to an ASCII-only folder, instantiated with logging on and
 no category filter (pythonfmu note 5), and every message it logs goes to the Python
@@ -18,6 +23,8 @@ from fmpy.fmi2 import (FMU2Slave, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFr
                        fmi2CallbackFunctions, fmi2CallbackLoggerTYPE)
 
 from .archive import extract
+from .slaves import FMU1Adapter, FMU3Adapter
+from .ssp.fmu_versions import normalized_type
 from .ssp.safe_xml import parse_file
 
 _LEVELS = {0: logging.INFO, 1: logging.WARNING, 2: logging.WARNING, 3: logging.ERROR,
@@ -63,6 +70,33 @@ def _callbacks() -> fmi2CallbackFunctions:
 _CALLBACKS = _callbacks()
 
 
+def _fmi1_callbacks():
+    """FMI 1.0 callbacks, without fmpy's formatting proxy: with fmpy 0.3.x it crashes the
+    process on the first message an FMI 1.0 FMU logs, so messages arrive unformatted
+    (a printf-style ``%`` in an FMI 1.0 message is shown as written)."""
+    from fmpy import calloc, free
+    from fmpy.fmi1 import (fmi1CallbackAllocateMemoryTYPE, fmi1CallbackFreeMemoryTYPE,
+                           fmi1CallbackFunctions, fmi1CallbackLoggerTYPE)
+
+    callbacks = fmi1CallbackFunctions()
+    callbacks.logger = fmi1CallbackLoggerTYPE(_on_message)
+    callbacks.allocateMemory = fmi1CallbackAllocateMemoryTYPE(calloc)
+    callbacks.freeMemory = fmi1CallbackFreeMemoryTYPE(free)
+    callbacks.stepFinished = None
+    return callbacks
+
+
+_FMI1_CALLBACKS = None
+
+#: FMI 3.0 type -> the fmpy FMU3Slave accessor suffix
+_FMI3_ACCESS = {"Float64": "Float64", "Float32": "Float32", "Int8": "Int8", "UInt8": "UInt8",
+                "Int16": "Int16", "UInt16": "UInt16", "Int32": "Int32", "UInt32": "UInt32",
+                "Int64": "Int64", "UInt64": "UInt64", "Boolean": "Boolean", "String": "String",
+                "Enumeration": "Int64"}
+_FMI2_ACCESS = {"Real": "Real", "Integer": "Integer", "Enumeration": "Integer", "Boolean": "Boolean",
+                "String": "String"}
+
+
 class FmuInstance:
     """An instantiated co-simulation FMU with name-based access to its variables."""
 
@@ -82,13 +116,49 @@ class FmuInstance:
             if self._owns_dir:
                 shutil.rmtree(self.unzip_dir, ignore_errors=True)
             raise
-        self.variables = {v.name: v for v in self.model_description.modelVariables}
-        self.slave = FMU2Slave(guid=self.model_description.guid, unzipDirectory=str(self.unzip_dir),
-                               modelIdentifier=self.model_description.coSimulation.modelIdentifier,
-                               instanceName=instance_name)
+        md = self.model_description
+        self.fmi_version = md.fmiVersion
+        if md.coSimulation is None:
+            if self._owns_dir:
+                shutil.rmtree(self.unzip_dir, ignore_errors=True)
+            raise ValueError(f"{self.path.name}: not a co-simulation FMU")
+        self.native_types = {v.name: v.type for v in md.modelVariables}
+        for v in md.modelVariables:   # the master's FMI 2.0 names (FMI 3.0: Float64 -> Real, ...)
+            v.type = normalized_type(self.fmi_version, v.type)
+        self.variables = {v.name: v for v in md.modelVariables}
+        arguments = dict(guid=md.guid, unzipDirectory=str(self.unzip_dir),
+                         modelIdentifier=md.coSimulation.modelIdentifier, instanceName=instance_name)
         _messages[instance_name] = []
-        self.slave.instantiate(callbacks=_CALLBACKS, loggingOn=True)
+        if self.fmi_version == "1.0":
+            global _FMI1_CALLBACKS
+            _FMI1_CALLBACKS = _FMI1_CALLBACKS or _fmi1_callbacks()
+            self.slave = FMU1Adapter(**arguments)
+            self.slave.instantiate(functions=_FMI1_CALLBACKS, loggingOn=True)
+        elif self.fmi_version.startswith("3."):
+            name = instance_name.encode()
+            self.slave = FMU3Adapter(**arguments)
+            self.slave.instantiate(loggingOn=True, logMessage=lambda _env, status, category, message:
+                                   _on_message(None, name, status, category, message))
+        else:
+            self.slave = FMU2Slave(**arguments)
+            self.slave.instantiate(callbacks=_CALLBACKS, loggingOn=True)
         self.freed = False
+
+    def _access(self, name: str) -> str:
+        table = _FMI3_ACCESS if self.fmi_version.startswith("3.") else _FMI2_ACCESS
+        native = self.native_types[name]
+        if native not in table:
+            raise ValueError(f"{self.instance_name}.{name}: variables of type {native} cannot be "
+                             "read or set by this master")
+        return table[native]
+
+    def getter(self, name: str):
+        """fmpy's get function for variable ``name``'s type: ``f([vr, ...]) -> values``."""
+        return getattr(self.slave, "get" + self._access(name))
+
+    def setter(self, name: str):
+        """fmpy's set function for variable ``name``'s type: ``f([vr, ...], values)``."""
+        return getattr(self.slave, "set" + self._access(name))
 
     @property
     def messages(self) -> list[LogMessage]:

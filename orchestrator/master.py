@@ -43,6 +43,7 @@ from .component import ComponentFailure, LiveComponent
 from .coupling_error import CouplingError
 from .fmu import FmuInstance
 from .graph import algebraic_loops, gauss_seidel_order, strongly_connected
+from .sampled import SampledSignals, check_declared_types, split_connections
 from .system import System, SystemDefinitionError
 
 ALGORITHMS = ("jacobi", "gauss-seidel", "iterative")
@@ -145,13 +146,8 @@ class Master:
     # ------------------------------------------------------------------ set-up
     def _plan_connections(self, overrides) -> None:
         seen: dict[tuple[str, str], str] = {}
+        check_declared_types(self.system)
         for c in self.system.connections:
-            for component, connector in ((c.start_component, c.start_connector),
-                                         (c.end_component, c.end_connector)):
-                declared = self.system.component(component).connectors.get(connector)
-                if declared is not None and declared.type != "Real":
-                    raise SystemDefinitionError(f"connection {c.label}: {component}.{connector} is "
-                                                f"{declared.type}; this master couples Real signals only")
             key = (c.end_component, c.end_connector)
             if key in seen:
                 raise SystemDefinitionError(f"input {key[0]}.{key[1]} is the end of two connections: "
@@ -172,7 +168,11 @@ class Master:
         self.output_index = {f"{c.name}.{n}": offsets[c.name] + i
                              for c in components for i, n in enumerate(c.output_names)}
         connected = {c.name: [] for c in components}
-        for conn in self.system.connections:
+        self._real_connections, sampled = split_connections(self.system, self.components)
+        self.sampled = SampledSignals(self.components, sampled, self.options.max_iterations,
+                                      self.statistics.notes)
+        self._exchange = self.sampled.exchange if self.sampled.connected else None
+        for conn in self._real_connections:
             source = f"{conn.start_component}.{conn.start_connector}"
             if source not in self.output_index:
                 raise SystemDefinitionError(f"connection {conn.label}: {source} is not a Real output")
@@ -299,10 +299,12 @@ class Master:
             start = self.components[component].instance.variables[connector].start
             self.U[self.input_index[f"{component}.{connector}"]] = float(start or 0.0)
         self._propagate(t0, "initialisation")
+        self.sampled.exchange(t0, force=True)
         for c in self.components.values():
             c.call("exitInitializationMode", t0)
         for c in self.components.values():
             c.read_outputs(t0)
+        self.sampled.exchange(t0)
         self._propagate(t0, "start")
         self.Y_start = self.Y.copy()
         self.error.start(self._gather_all(self.Y))
@@ -316,8 +318,7 @@ class Master:
         if variable.causality not in ("parameter", "input") and variable.initial != "exact":
             raise SystemDefinitionError(f"component {c.name}: {name!r} is a {variable.causality} "
                                         "and cannot be given a value")
-        setter = {"Real": "setReal", "Integer": "setInteger", "Boolean": "setBoolean",
-                  "String": "setString", "Enumeration": "setInteger"}[variable.type]
+        setter = c.instance.setter(name).__name__
         if variable.type == "Real":
             value = float(value)
         elif variable.type in ("Integer", "Enumeration"):
@@ -398,6 +399,8 @@ class Master:
         return pi_step_factor(error, previous, self._order())
 
     def _accept(self, H: float) -> None:
+        if self._exchange is not None:   # Integer, Boolean, String signals at t + H
+            self._exchange(self.time + H)
         if self.n_coupled:
             self.error.record(self._used, self._gather_all(self.Y))
         self.Y_previous, self.previous_step = self.Y_start, H

@@ -26,6 +26,7 @@ from .system import System, SystemDefinitionError
 #: is minutes to hours of wall time; more is almost certainly a mistaken step size.
 MAX_STEPS = 100_000_000
 FMI2_INTEGER = (-2**31, 2**31 - 1)     # fmi2Integer is a C int
+COUPLED = ("Real", "Integer", "Boolean", "String", "Enumeration")
 
 
 @dataclass
@@ -58,6 +59,10 @@ def check_run(system: System, *, stop_time, options, parameters: dict | None, ou
             interfaces[name] = read_fmu_interface(spec.source)
         except SystemDefinitionError as exc:
             raise SystemDefinitionError(f"component {name!r} ({spec.source}): {exc}") from None
+        problem = interfaces[name].platform_problem()
+        if problem:
+            raise SystemDefinitionError(f"component {name!r} ({Path(spec.source).name}): {problem}")
+    _check_capabilities(interfaces, options, checkpoint_at)
     start = finite(system.start_time, f"system {system.name!r} start time")
     stop = finite(stop_time if stop_time is not None else (system.stop_time or 10.0), "stop time")
     if not stop > start:
@@ -116,11 +121,45 @@ def check_run(system: System, *, stop_time, options, parameters: dict | None, ou
     return plan
 
 
+def _check_capabilities(interfaces: dict[str, FmuInterface], options, checkpoint_at) -> None:
+    """Schemes that roll FMUs back, and checkpoints, refused for FMUs that cannot do it."""
+    needs = ("iterative coupling" if options.algorithm == "iterative" else
+             "adaptive steps" if options.adaptive else None)
+    if needs:
+        unable = [_named(name, i) for name, i in interfaces.items() if not i.can_get_set_state]
+        if unable:
+            raise SystemDefinitionError(f"{needs} need fmi2GetFMUstate/SetFMUstate (rolling a step back), "
+                                        f"which {', '.join(unable)} cannot do")
+    if checkpoint_at:
+        unable = [_named(name, i) for name, i in interfaces.items() if not i.can_serialize_state]
+        if unable:
+            raise SystemDefinitionError(f"--checkpoint-at: checkpoints need fmi2SerializeFMUstate, "
+                                        f"which {', '.join(unable)} cannot do")
+
+
+def _named(name: str, interface: FmuInterface) -> str:
+    return name if interface.fmi_version == "2.0" else f"{name} (FMI {interface.fmi_version})"
+
+
+def recordable(interfaces: dict[str, FmuInterface]) -> tuple[list[str], list[str]]:
+    """What ``--record`` may name: (outputs of every coupled type, recorded as columns;
+    parameters and calculated parameters, recorded once in the results' metadata)."""
+    signals, constants = [], []
+    for component, interface in interfaces.items():
+        for v in interface.variables.values():
+            if v.causality == "output" and v.type in COUPLED:
+                signals.append(f"{component}.{v.name}")
+            elif v.causality in ("parameter", "calculatedParameter") and v.type in COUPLED:
+                constants.append(f"{component}.{v.name}")
+    return signals, constants
+
+
 def _check_names(system: System, interfaces: dict[str, FmuInterface], record, scenario) -> None:
     """Scenario targets are unconnected Real inputs, what triggers watch and what --record
     asks for exists (the names the run will record: Real outputs and driven inputs)."""
     names = [f"{component}.{v.name}" for component, interface in interfaces.items()
              for v in interface.variables.values() if v.causality == "output" and v.type == "Real"]
+    signals, constants = recordable(interfaces)
     targets = list(scenario.targets) if scenario is not None else []
     connected = {(c.end_component, c.end_connector) for c in system.connections}
     for target in targets:
@@ -137,6 +176,7 @@ def _check_names(system: System, interfaces: dict[str, FmuInterface], record, sc
         if watched not in names:
             raise SystemDefinitionError(f"scenario {scenario.source}: a trigger watches {watched}, "
                                         "which is neither a Real output nor an input the scenario drives")
+    names = signals + constants + targets
     missing = [p for p in record or () if not any(fnmatch.fnmatchcase(n, p) for n in names)]
     if missing:
         raise SystemDefinitionError(f"--record: nothing matches {', '.join(missing)}")
@@ -162,6 +202,9 @@ def parameter_value(interface: FmuInterface, name: str, value, label: str):
 
 def _typed(variable: FmuVariable, value, label: str):
     kind = variable.type
+    if kind not in COUPLED:
+        raise SystemDefinitionError(f"{label}: {variable.name!r} is of type {kind}, which this master "
+                                    "cannot set")
     if kind == "String":
         return str(value)
     if kind == "Boolean":

@@ -125,12 +125,22 @@ def load(system: System | str | Path) -> System:
     return load_system(Path(system))
 
 
-def _recorded(master: Master, patterns: list[str] | None) -> tuple[list[str], list[str | None]]:
-    """Names and units of the variables to record (default: every output and driven input)."""
-    names = list(master.output_index) + [f"{c}.{n}" for c, n in master.overrides]
+def _recorded(master: Master, patterns: list[str] | None) -> tuple[list[str], list[str | None], list[str]]:
+    """Names and units of the variables to record as columns (default: every output and
+    driven input; String outputs are not columns), and the parameters and calculated
+    parameters the patterns match (recorded once, in the metadata)."""
+    sampled = [n for n, kind in zip(master.sampled.names[:master.sampled.n_outputs], master.sampled.types)
+               if kind != "String"]
+    names = list(master.output_index) + sampled + [f"{c}.{n}" for c, n in master.overrides]
+    constants = [f"{c.name}.{v.name}" for c in master.components.values()
+                 for v in c.instance.model_description.modelVariables
+                 if v.causality in ("parameter", "calculatedParameter")
+                 and v.type in ("Real", "Integer", "Boolean", "String", "Enumeration")] if patterns else []
     if patterns:
         chosen = [n for n in names if any(fnmatch.fnmatchcase(n, p) for p in patterns)]
-        missing = [p for p in patterns if not any(fnmatch.fnmatchcase(n, p) for n in names)]
+        constants = [n for n in constants if any(fnmatch.fnmatchcase(n, p) for p in patterns)]
+        strings = [n for n, kind in zip(master.sampled.names, master.sampled.types) if kind == "String"]
+        missing = [p for p in patterns if not any(fnmatch.fnmatchcase(n, p) for n in names + constants + strings)]
         if missing:
             raise SystemDefinitionError(f"--record: nothing matches {', '.join(missing)}")
         names = chosen
@@ -138,7 +148,35 @@ def _recorded(master: Master, patterns: list[str] | None) -> tuple[list[str], li
     for name in names:
         component, variable = master.system.split(name)
         units.append(master.components[component].instance.variables[variable].unit)
-    return names, units
+    return names, units, constants
+
+
+def _constant_values(master: Master, names: list[str]) -> dict:
+    """The values of parameters and calculated parameters, read from the FMUs."""
+    values = {}
+    for name in names:
+        component, variable = master.system.split(name)
+        c = master.components[component]
+        declared = c.instance.variables[variable]
+        read = c.call(c.instance.getter(variable).__name__, master.time, [declared.valueReference])[0]
+        values[name] = {"Real": float, "Boolean": bool, "Integer": int, "Enumeration": int}.get(
+            declared.type, lambda v: v.decode("utf-8", "replace") if isinstance(v, bytes) else str(v))(read)
+    return values
+
+
+def _string_outputs(master: Master, patterns: list[str] | None) -> dict:
+    sampled = master.sampled
+    return {n: sampled.values[i] for i, (n, kind) in enumerate(zip(sampled.names[:sampled.n_outputs], sampled.types))
+            if kind == "String" and (not patterns or any(fnmatch.fnmatchcase(n, p) for p in patterns))}
+
+
+def first_nonfinite(master: Master) -> str | None:
+    """``component.variable`` of the first Real output that is NaN or infinite, or None."""
+    bad = np.flatnonzero(~np.isfinite(master.Y))
+    if not len(bad):
+        return None
+    names = {i: n for n, i in master.output_index.items()}
+    return names[int(bad[0])]
 
 
 def simulate(system: System | str | Path, *, stop_time: float | None = None,
@@ -147,10 +185,13 @@ def simulate(system: System | str | Path, *, stop_time: float | None = None,
              output: str | Path | None = None, record: list[str] | None = None,
              decimation: int = 1, checkpoint_at: list[float] = (),
              checkpoint_dir: str | Path | None = None, resume: str | Path | None = None,
-             progress: bool | None = None, report: str | Path | None = None) -> RunResult:
+             progress: bool | None = None, report: str | Path | None = None,
+             allow_nonfinite: bool = False) -> RunResult:
     """Run ``system`` (a System, an .ssp archive or an SSP folder) and return what happened.
 
-    ``report`` is only checked here (that it can be written); the caller writes it."""
+    A NaN or infinite Real output ends the run as a failure naming component, variable and
+    time (its row recorded), unless ``allow_nonfinite``. ``report`` is only checked here
+    (that it can be written); the caller writes it."""
     with interruptible() as guard:
         system = load(system)
         for component, fmu in (replace or {}).items():
@@ -168,7 +209,7 @@ def simulate(system: System | str | Path, *, stop_time: float | None = None,
         with ExtractionPool() as pool:
             unpacked = _unpacked(system, pool)
             return _run(unpacked, pool, plan, options, scenario, output, record, decimation,
-                        checkpoint_dir, progress, guard)
+                        checkpoint_dir, progress, guard, allow_nonfinite)
 
 
 def _unpacked(system: System, pool: ExtractionPool) -> System:
@@ -186,7 +227,8 @@ def _unpacked(system: System, pool: ExtractionPool) -> System:
 
 
 def _run(system: System, pool: ExtractionPool, plan, options: MasterOptions, scenario, output,
-         record, decimation, checkpoint_dir, progress, guard: SignalGuard) -> RunResult:
+         record, decimation, checkpoint_dir, progress, guard: SignalGuard,
+         allow_nonfinite: bool = False) -> RunResult:
     stop = plan.stop_time
     started = clock.perf_counter()
     result = RunResult("failed", system.start_time)
@@ -203,15 +245,24 @@ def _run(system: System, pool: ExtractionPool, plan, options: MasterOptions, sce
         result.time = master.time
         if output is not None:
             from .results import open_writer
-            names, units = _recorded(master, record)
+            names, units, constants = _recorded(master, record)
+            sampled_index = master.sampled.index
             from_outputs = np.array([i for i, n in enumerate(names) if n in master.output_index], dtype=np.intp)
             outputs = np.array([master.output_index[names[i]] for i in from_outputs], dtype=np.intp)
-            from_inputs = np.array([i for i, n in enumerate(names) if n not in master.output_index], dtype=np.intp)
+            from_inputs = np.array([i for i, n in enumerate(names) if n in master.input_index], dtype=np.intp)
             inputs = np.array([master.input_index[names[i]] for i in from_inputs], dtype=np.intp)
+            from_sampled = [(i, sampled_index[n]) for i, n in enumerate(names) if n in sampled_index]
             row = np.empty(len(names))
-            writer = open_writer(Path(output), names, units, decimation=decimation,
-                                 metadata={"system": system.name, "algorithm": master.options.algorithm,
-                                           "step_size": master.options.step_size})
+            metadata = {"system": system.name, "algorithm": master.options.algorithm,
+                        "step_size": master.options.step_size}
+            if constants:
+                metadata["parameters"] = _constant_values(master, constants)
+            if from_sampled or any(kind == "String" for kind in master.sampled.types):
+                master.sampled.read_outputs(master.time)
+                strings = _string_outputs(master, record)
+                if strings:
+                    metadata["string_outputs_at_start"] = strings
+            writer = open_writer(Path(output), names, units, decimation=decimation, metadata=metadata)
             result.output = Path(output)
         from .progress import Progress
         bar = Progress(stop, enabled=progress, start_time=master.time)
@@ -221,7 +272,25 @@ def _run(system: System, pool: ExtractionPool, plan, options: MasterOptions, sce
             if writer is not None:
                 row[from_outputs] = master.Y[outputs]
                 row[from_inputs] = master.U[inputs]
+                if from_sampled:
+                    master.sampled.read_outputs(master.time)
+                    values = master.sampled.values
+                    for column, k in from_sampled:
+                        row[column] = values[k]
                 writer.write(master.time, row, force)
+
+        check_finite = not allow_nonfinite
+        zeros = np.zeros(len(master.Y))
+
+        def nonfinite():
+            """The failure for a NaN or infinite Real output (x * 0 is 0 only for finite x)."""
+            if check_finite and master.Y.dot(zeros) != 0.0:
+                name = first_nonfinite(master)
+                if name is not None:
+                    component, variable = master.system.split(name)
+                    return (f"component '{component}' output {variable} = {master.value(name)!r} at "
+                            f"t = {master.time:.6g} s (non-finite; --allow-nonfinite to run on)")
+            return None
 
         def apply_scenario():
             if scenario is not None:
@@ -231,6 +300,9 @@ def _run(system: System, pool: ExtractionPool, plan, options: MasterOptions, sce
         apply_scenario()
         record_row()
         result.status = "completed"
+        if (bad := nonfinite()) is not None:
+            result.status, result.reason = "failed", bad
+            return result
         while True:
             remaining = stop - master.time
             if remaining <= 1e-9 * master.step_size:
@@ -244,6 +316,10 @@ def _run(system: System, pool: ExtractionPool, plan, options: MasterOptions, sce
             apply_scenario()  # the inputs from this time on, recorded with the outputs
             record_row()
             guard.check()     # SIGINT/SIGTERM: stop here, this step's row recorded
+            if (bad := nonfinite()) is not None:   # this step's row is recorded, then the run fails
+                result.status, result.reason = "failed", bad
+                log.error("%s", bad)
+                break
             if stops:
                 result.status, result.reason = "stopped", stops[0].reason
                 break

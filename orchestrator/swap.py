@@ -1,8 +1,8 @@
 """Swapping one component's FMU for another (a turbofan for a turbojet, your own engine).
 
 :func:`check_swap` compares the replacement's variables with what the system uses of the
-component: every connector a connection starts or ends at (name, causality, type,
-variability, units convertible) and every parameter the system sets. :func:`apply_swap`
+component: every connector a connection starts or ends at (name, causality, type (Integer and
+Enumeration alike), variability, units convertible) and every parameter the system sets. :func:`apply_swap`
 refuses an incompatible swap with that report, and otherwise returns the system with the
 new FMU and each connection's conversion adjusted to the replacement's units.
 """
@@ -15,7 +15,7 @@ from pathlib import Path
 
 from .ssp.fmu_interface import FmuVariable, read_fmu_interface
 from .ssp.units import Affine, UnitResolver
-from .system import Connection, System, SystemDefinitionError
+from .system import Connection, System, SystemDefinitionError, compatible_types
 
 
 class SwapError(SystemDefinitionError):
@@ -73,8 +73,10 @@ def check_swap(system: System, component: str, replacement: str | Path) -> SwapR
         if variable.causality != causality:
             report.problems.append(f"'{connector}' is {variable.causality}, the system needs "
                                    f"an {causality} {used_by}")
-        if previous is not None and variable.type != previous.type:
+        if previous is not None and not compatible_types(variable.type, previous.type):
             report.problems.append(f"'{connector}' is {variable.type}, was {previous.type} {used_by}")
+        elif previous is not None and variable.type != previous.type:
+            report.notes.append(f"'{connector}' is {variable.type}, was {previous.type} (both integer-valued)")
         if causality == "input" and variable.variability in ("constant", "fixed", "tunable"):
             report.problems.append(f"input '{connector}' has variability {variable.variability} "
                                    "and cannot follow a connection")

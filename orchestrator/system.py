@@ -12,6 +12,12 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 
+def compatible_types(source: str, target: str) -> bool:
+    """Whether a ``source``-typed value may feed a ``target``-typed variable: the same type,
+    or Integer and Enumeration (FMI 2.0 enumerations are integer-valued)."""
+    return source == target or {source, target} <= {"Integer", "Enumeration"}
+
+
 class SystemDefinitionError(Exception):
     """A system that cannot be run as described; the message names file, element, connector."""
 

@@ -239,16 +239,17 @@ def test_bad_systems_are_refused_before_any_fmu_is_instantiated(built, tmp_path)
         Master(system)
     with pytest.raises(SystemDefinitionError, match="algorithm 'leapfrog'"):
         Master(two_mass(built), MasterOptions(algorithm="leapfrog"))
-    with pytest.raises(SystemDefinitionError, match="not a Real input of m2"):
+    with pytest.raises(SystemDefinitionError, match="x is not an input of m2"):
         bad = two_mass(built)
         bad.connections[0] = Connection("m1", "x", "m2", "x")
         Master(bad)
 
 
-def test_non_real_connections_are_refused_before_instantiation(built):
+def test_mismatched_connector_types_are_refused_before_instantiation(built):
     from orchestrator.system import Connector
 
-    system = two_mass(built)
+    system = two_mass(built)   # a Real input fed by a (declared) Integer output
     system.components["m1"].connectors["x"] = Connector("x", "output", "Integer")
-    with pytest.raises(SystemDefinitionError, match="m1.x is Integer; this master couples Real signals only"):
+    system.components["m2"].connectors["base_x"] = Connector("base_x", "input", "Real")
+    with pytest.raises(SystemDefinitionError, match="type mismatch, Integer output connected to Real input"):
         Master(system)

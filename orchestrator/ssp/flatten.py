@@ -22,7 +22,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-from ..system import Component, Connection, SystemDefinitionError
+from ..system import Component, Connection, SystemDefinitionError, compatible_types
 from .fmu_interface import FmuInterface
 from .interfaces import component_connectors
 from .ssd import SsdConnection, SsdSystem
@@ -173,7 +173,7 @@ class _Graph:
                                         "feed the other: output -> input, calculatedParameter -> parameter)")
         source, target = (start, end) if start_role == _SOURCE else (end, start)
         _check_kinds(source, target, start_own or end_own, f"{context} {label}")
-        if source.type and target.type and source.type != target.type:
+        if source.type and target.type and not compatible_types(source.type, target.type):
             raise SystemDefinitionError(f"{context} {label}: type mismatch, {source.type} "
                                         f"{source.label!r} connected to {target.type} {target.label!r}")
         if target.key in self.incoming:
@@ -224,7 +224,7 @@ class _Graph:
         for edge in chain:
             target, connection = edge.target, edge.connection
             context = f"{connection.where} {edge.source.label} -> {target.label}"
-            if target.type and value_type and target.type != value_type:
+            if target.type and value_type and not compatible_types(value_type, target.type):
                 raise SystemDefinitionError(f"{context}: type mismatch, {value_type} "
                                             f"{edge.source.label!r} connected to {target.type} {target.label!r}")
             value_type = value_type or target.type

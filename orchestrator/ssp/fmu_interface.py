@@ -1,7 +1,9 @@
 """What an FMU offers to a system structure: its variables and unit definitions.
 
-Read from the FMU's ``modelDescription.xml`` (FMI 2.0, section 2.2) with the safe
-parser, straight out of the zip without extracting the FMU. SSP 1.0 ("System
+Read from the FMU's ``modelDescription.xml`` (FMI 2.0, section 2.2; FMI 1.0 and 3.0
+co-simulation descriptions are read into the same FMI 2.0 terms, see
+:mod:`orchestrator.fmi_versions`) with the safe parser, straight out of the zip
+without extracting the FMU. SSP 1.0 ("System
 Structure Description", Connectors) requires each component connector to name an
 FMU variable whose causality matches the connector's kind and whose type matches
 the connector's type; :mod:`.interfaces` checks that against what is read here.
@@ -9,7 +11,7 @@ the connector's type; :mod:`.interfaces` checks that against what is read here.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from functools import lru_cache
 from pathlib import Path
 
@@ -53,6 +55,31 @@ class FmuInterface:
     units: dict[str, SIUnit] = field(default_factory=dict)   # UnitDefinitions by name
     label: str = ""                                           # how messages name the description
     guid: str = ""
+    fmi_version: str = "2.0"
+    model_identifier: str = ""
+    binaries: tuple[str, ...] = ()        # every file under binaries/ ("binaries/linux64/X.so")
+    sources: bool = False                 # the FMU ships sources/
+    can_get_set_state: bool = False
+    can_serialize_state: bool = False
+
+    @property
+    def platforms(self) -> list[str]:
+        """The platform folders under binaries/ that hold a file."""
+        return sorted({name.split("/")[1] for name in self.binaries if name.count("/") >= 2})
+
+    def library(self) -> str:
+        """The entry this machine would load the FMU from (fmpy's platform names)."""
+        from fmpy import platform, platform_tuple, sharedLibraryExtension
+        folder = platform_tuple if self.fmi_version.startswith("3.") else platform
+        return f"binaries/{folder}/{self.model_identifier}{sharedLibraryExtension}"
+
+    def platform_problem(self) -> str | None:
+        """Why this machine cannot load the FMU's library, or None."""
+        if self.library() in self.binaries:
+            return None
+        have = ", ".join(self.platforms) or "none"
+        return (f"no binary for this platform ({self.library()} is missing); the FMU has binaries "
+                f"for: {have}{' (and sources, which this master does not compile)' if self.sources else ''}")
 
 
 def read_fmu_interface(path: Path) -> FmuInterface:
@@ -70,13 +97,18 @@ def _read_cached(path: Path, _mtime: int, _size: int) -> FmuInterface:
     label = f"{path.name}/modelDescription.xml"
     if path.is_dir():
         root = parse_file(path / "modelDescription.xml", label)
+        names = [p.relative_to(path).as_posix() for folder in ("binaries", "sources")
+                 if (path / folder).is_dir() for p in (path / folder).rglob("*") if p.is_file()]
     else:
         try:  # every entry is checked before anything of the FMU is used
-            inspect(path, label=path.name)
+            names = [relative.as_posix() for info, relative in inspect(path, label=path.name)
+                     if not info.is_dir()]
         except ArchiveError as exc:
             raise SystemDefinitionError(f"not a safe FMU archive: {exc}") from None
         root = parse_xml(_read_member(path, "modelDescription.xml"), label)
-    return _interface(root, path, label)
+    interface = _interface(root, path, label)
+    return replace(interface, binaries=tuple(sorted(n for n in names if n.startswith("binaries/"))),
+                   sources=any(name.startswith("sources/") for name in names))
 
 
 def unit_interface(source: str, fmu_path: Path) -> FmuInterface:
@@ -96,8 +128,13 @@ def unit_interface(source: str, fmu_path: Path) -> FmuInterface:
 
 
 def _interface(root, path: Path, label: str) -> FmuInterface:
-    if root.tag != "fmiModelDescription" or root.get("fmiVersion") != "2.0":
-        raise SystemDefinitionError(f"{label}: not an FMI 2.0 model description")
+    version = root.get("fmiVersion") if root.tag == "fmiModelDescription" else None
+    if version == "1.0":
+        return fmi1_interface(root, path, label)
+    if version is not None and version.startswith("3."):
+        return fmi3_interface(root, path, label)
+    if version != "2.0":
+        raise SystemDefinitionError(f"{label}: not an FMI 1.0, 2.0 or 3.0 model description")
     if not root.get("guid"):
         raise SystemDefinitionError(f"{label}:{root.sourceline}: <fmiModelDescription> has no guid")
     co_simulation = root.find("CoSimulation")
@@ -114,7 +151,10 @@ def _interface(root, path: Path, label: str) -> FmuInterface:
     for node in root.iterfind("ModelVariables/ScalarVariable"):
         variable = _variable(node, declared)
         variables[variable.name] = variable
-    return FmuInterface(path, root.get("modelName", path.stem), variables, units, label, root.get("guid"))
+    return FmuInterface(path, root.get("modelName", path.stem), variables, units, label, root.get("guid"),
+                        "2.0", co_simulation.get("modelIdentifier"),
+                        can_get_set_state=co_simulation.get("canGetAndSetFMUstate") in ("true", "1"),
+                        can_serialize_state=co_simulation.get("canSerializeFMUstate") in ("true", "1"))
 
 
 def _read_member(archive: Path, member: str) -> bytes:
@@ -165,3 +205,6 @@ def _variable(node, declared) -> FmuVariable:
         initial=node.get("initial"), unit=type_node.get("unit") or base[1] or None,
         enumeration=base[2] if kind == "Enumeration" else None,
         min=low if low is not None else base[3], max=high if high is not None else base[4])
+
+
+from .fmu_versions import fmi1_interface, fmi3_interface  # noqa: E402  (they build FmuVariables)

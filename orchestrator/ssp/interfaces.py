@@ -2,7 +2,8 @@
 
 SSP 1.0 ("System Structure Description", Connectors): a component connector must name
 a variable of the referenced FMU; for FMI 2.0 its ``kind`` must equal the variable's
-causality; a type element, if given, must equal the variable's type (without one,
+causality; a type element, if given, must equal the variable's type (Integer and Enumeration
+may stand for each other, as OMSimulator writes them; without one,
 the variable's type is used); a unit, if given, must be convertible to the variable's.
 The flat system's connector carries the FMU variable's own unit: the values the master
 reads and writes are in that unit, and connection factors already include any
@@ -11,7 +12,7 @@ conversion between units the SSD declares.
 
 from __future__ import annotations
 
-from ..system import Connector, SystemDefinitionError
+from ..system import Connector, SystemDefinitionError, compatible_types
 from .fmu_interface import FmuInterface
 from .ssd import SsdComponent
 from .units import UnitResolver
@@ -29,7 +30,7 @@ def component_connectors(component: SsdComponent, path: str, fmu: FmuInterface,
         if connector.kind != variable.causality:
             raise SystemDefinitionError(f"{context}: connector {name!r} has kind {connector.kind!r} "
                                         f"but {fmu.label} gives the variable causality {variable.causality!r}")
-        if connector.type is not None and connector.type != variable.type:
+        if connector.type is not None and not compatible_types(connector.type, variable.type):
             raise SystemDefinitionError(f"{context}: connector {name!r} is {connector.type} "
                                         f"but {fmu.label} declares it {variable.type}")
         unit = connector.unit or variable.unit

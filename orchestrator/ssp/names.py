@@ -19,6 +19,8 @@ NAMESPACES = {
 
 #: The annotation type libcosim looks for (``ssc:Annotation type=...``).
 OSP_ANNOTATION_TYPE = "com.opensimulationplatform"
+#: OMSimulator's annotation type (its step size is read like the OSP one).
+OMS_ANNOTATION_TYPE = "org.openmodelica"
 
 DEFAULT_SSD = "SystemStructure.ssd"
 MIME_FMU = "application/x-fmu-sharedlibrary"

@@ -10,6 +10,7 @@ components in nested systems, are relative to the SSD file (SSP 1.0, Component
 
 from __future__ import annotations
 
+import logging
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -17,7 +18,7 @@ from pathlib import Path
 from fmus.toolkit.units import SIUnit
 
 from ..system import SystemDefinitionError
-from .names import MIME_FMU, NAMESPACES, OSP_ANNOTATION_TYPE, qname, type_child
+from .names import MIME_FMU, NAMESPACES, OMS_ANNOTATION_TYPE, OSP_ANNOTATION_TYPE, qname, type_child
 from .parameters import (MappingEntry, ParameterSet, parse_boolean, read_linear_transformation,
                          read_parameter_mapping, read_parameter_set)
 from .safe_xml import parse_file, where
@@ -25,6 +26,7 @@ from .sources import SourceResolver, display_name
 from .units import Affine, read_unit_definitions
 
 KINDS = ("input", "output", "parameter", "calculatedParameter", "inout")
+log = logging.getLogger("aerofmu.ssp")
 
 
 @dataclass
@@ -111,7 +113,9 @@ def read_ssd(path: Path, resolver: SourceResolver, label: str) -> SsdDocument:
         raise SystemDefinitionError(f"{where(root)}: not an SSP 1.0 system structure description "
                                     f"(expected <ssd:SystemStructureDescription> in {NAMESPACES['ssd']})")
     version = root.get("version", "")
-    if not version.startswith("1."):
+    if version == "2.0":   # OMSimulator writes 2.0 on files in the SSP 1.0 namespaces
+        log.warning("%s: SSD version '2.0' in the SSP 1.0 namespaces: read as SSP 1.0", where(root))
+    elif not version.startswith("1."):
         raise SystemDefinitionError(f"{where(root)}: SSD version {version!r} is not 1.x")
     system = root.find(qname("ssd:System"))
     if system is None:
@@ -218,8 +222,9 @@ class _Reader:
         for attribute in ("startConnector", "endConnector"):
             if not node.get(attribute):
                 raise SystemDefinitionError(f"{context}: missing {attribute}")
-        return SsdConnection(node.get("startElement"), node.get("startConnector"),
-                             node.get("endElement"), node.get("endConnector"), linear, other,
+        # an absent element is the system's own connector; OMSimulator writes it as ""
+        return SsdConnection(node.get("startElement") or None, node.get("startConnector"),
+                             node.get("endElement") or None, node.get("endConnector"), linear, other,
                              parse_boolean(node.get("suppressUnitConversion", "false"), context), context)
 
     def bindings(self, node) -> list[SsdBinding]:
@@ -305,18 +310,20 @@ def _optional_float(node, attribute: str, positive: bool = False) -> float | Non
     return value
 
 
-def _osp_annotations(node):
+def _osp_annotations(node, types=(OSP_ANNOTATION_TYPE,)):
     annotations = node.find(qname("ssd:Annotations"))
     for annotation in annotations if annotations is not None else ():
-        if annotation.tag == qname("ssc:Annotation") and annotation.get("type") == OSP_ANNOTATION_TYPE:
+        if annotation.tag == qname("ssc:Annotation") and annotation.get("type") in types:
             yield annotation
 
 
 def _osp_step_size(node) -> float | None:
     """The base step of the OSP fixed-step algorithm annotation, in either form libcosim
     has read: ``osp:Algorithm/osp:FixedStepAlgorithm@baseStepSize`` (libcosim >= 0.7) or
-    ``osp:FixedStepMaster@stepSize`` (older)."""
-    for annotation in _osp_annotations(node):
+    ``osp:FixedStepMaster@stepSize`` (older); or of OMSimulator's annotation
+    (type ``org.openmodelica``): ``oms:SimulationInformation/oms:FixedStepMaster@stepSize``,
+    with or without an ``oms:Annotations`` around it."""
+    for annotation in _osp_annotations(node, (OSP_ANNOTATION_TYPE, OMS_ANNOTATION_TYPE)):
         for element in annotation.iter():
             local = element.tag.rpartition("}")[2] if isinstance(element.tag, str) else ""
             if local == "FixedStepAlgorithm":

@@ -1,0 +1,190 @@
+"""Integer, Boolean, Enumeration and String signals: sampled at communication points.
+
+Real signals go through the master's vectors Y and U on the hot path. The other FMI
+types are piecewise constant (FMI 2.0, 2.2.7: they can only change at events), so they
+are exchanged at communication points and held over the next step, in every coupling
+scheme: at initialisation, and after each accepted macro step, every component's
+non-Real outputs are read (one fmi2GetInteger/Boolean/String call per component and
+type), each connected input is given its source's value, and if any input changed,
+the outputs are read again (a feedthrough output may follow its input at once) until
+nothing changes. An FMI 2.0 Enumeration is integer-valued, so an Integer output may
+feed an Enumeration input and the other way round (:func:`~orchestrator.system.compatible_types`); values outside
+the target's enumeration are refused when they arrive, naming connection and time.
+
+``values`` holds every non-Real output and connected input as Python values (int,
+bool, str), in the order of ``names``; that list is what results record and what a
+checkpoint saves.
+"""
+
+from __future__ import annotations
+
+from .component import ComponentFailure
+from .system import Connection, System, SystemDefinitionError, compatible_types
+
+SAMPLED_TYPES = ("Integer", "Boolean", "Enumeration", "String")
+COUPLED = ("Real",) + SAMPLED_TYPES
+
+
+def check_declared_types(system: System) -> None:
+    """Refuse connections whose declared connector types cannot be coupled (before any FMU
+    is instantiated; :func:`split_connections` checks the FMUs' own types)."""
+    for c in system.connections:
+        start = system.component(c.start_component).connectors.get(c.start_connector)
+        end = system.component(c.end_component).connectors.get(c.end_connector)
+        if start is not None and end is not None:
+            _check_pair(c, start.type, end.type)
+
+
+def _check_pair(c: Connection, source: str, target: str) -> None:
+    for name, kind in ((f"{c.start_component}.{c.start_connector}", source),
+                       (f"{c.end_component}.{c.end_connector}", target)):
+        if kind not in COUPLED:
+            raise SystemDefinitionError(f"connection {c.label}: {name} is of type {kind}, which this "
+                                        f"master does not couple (it couples {', '.join(COUPLED)})")
+    if not compatible_types(source, target):
+        raise SystemDefinitionError(f"connection {c.label}: type mismatch, {source} output "
+                                    f"connected to {target} input")
+    if source != "Real" and (c.factor, c.offset) != (1.0, 0.0):
+        raise SystemDefinitionError(f"connection {c.label}: a linear transformation (factor "
+                                    f"{c.factor:g}, offset {c.offset:g}) applies to Real signals only, "
+                                    f"not {source}")
+
+
+def split_connections(system: System, components: dict) -> tuple[list[Connection], list[Connection]]:
+    """The system's connections as (Real, sampled), each checked against the FMUs' variables:
+    an output feeds an input, types compatible, no transformation on a sampled signal."""
+    real, sampled = [], []
+    for c in system.connections:
+        start = components[c.start_component].instance.variables.get(c.start_connector)
+        end = components[c.end_component].instance.variables.get(c.end_connector)
+        if start is None or start.causality != "output":
+            raise SystemDefinitionError(f"connection {c.label}: {c.start_connector} is not an output "
+                                        f"of {c.start_component}")
+        if end is None or end.causality != "input":
+            raise SystemDefinitionError(f"connection {c.label}: {c.end_connector} is not an input "
+                                        f"of {c.end_component}")
+        _check_pair(c, start.type, end.type)
+        (real if start.type == "Real" else sampled).append(c)
+    return real, sampled
+
+
+class SampledSignals:
+    """The non-Real outputs and connected inputs of a running system."""
+
+    def __init__(self, components: dict, connections: list[Connection], max_iterations: int,
+                 notes: list[str] | None = None):
+        self.components = components
+        self.max_iterations = max(2, max_iterations)
+        self.names: list[str] = []
+        self.types: list[str] = []
+        sources = {(conn.start_component, conn.start_connector) for conn in connections}
+        self._reads = []      # connected sources: (component, getter, value references, indices)
+        self._all_reads = []  # every non-Real output, for results
+        index = {}
+        for c in components.values():
+            by_access: dict = {}
+            for v in c.instance.model_description.modelVariables:
+                if v.causality == "output" and v.type in SAMPLED_TYPES:
+                    by_access.setdefault(c.instance.getter(v.name).__name__, []).append(v)
+            for getter, variables in by_access.items():
+                indices = list(range(len(self.names), len(self.names) + len(variables)))
+                self._all_reads.append((c, getter, [v.valueReference for v in variables], indices))
+                connected = [(v, i) for v, i in zip(variables, indices) if (c.name, v.name) in sources]
+                if connected:
+                    self._reads.append((c, getter, [v.valueReference for v, _ in connected],
+                                        [i for _, i in connected]))
+                for v in variables:
+                    index[(c.name, v.name)] = len(self.names)
+                    self.names.append(f"{c.name}.{v.name}")
+                    self.types.append(v.type)
+        self.n_outputs = len(self.names)
+        self._writes = []     # (component, setter, value references, source indices, target indices)
+        self._checks = []     # (target index, allowed enumeration values, label)
+        groups: dict = {}
+        for conn in connections:
+            c = components[conn.end_component]
+            variable = c.instance.variables[conn.end_connector]
+            source = index[(conn.start_component, conn.start_connector)]
+            target = len(self.names)
+            self.names.append(f"{conn.end_component}.{conn.end_connector}")
+            self.types.append(variable.type)
+            groups.setdefault((c.name, c.instance.setter(variable.name).__name__), []).append(
+                (variable.valueReference, source, target))
+            if variable.type == "Enumeration" and variable.declaredType is not None \
+                    and variable.declaredType.items:
+                allowed = {int(item.value) if item.value is not None else k + 1   # FMI 1.0: 1, 2, ...
+                           for k, item in enumerate(variable.declaredType.items)}
+                self._checks.append((target, allowed, conn.label, conn.end_component))
+        for (name, setter), rows in groups.items():
+            self._writes.append((components[name], setter, [r[0] for r in rows],
+                                 [r[1] for r in rows], [r[2] for r in rows]))
+        self.values: list = [None] * len(self.names)
+        self.notes = [] if notes is None else notes
+
+    @property
+    def index(self) -> dict[str, int]:
+        return {name: i for i, name in enumerate(self.names)}
+
+    @property
+    def connected(self) -> bool:
+        return bool(self._writes)
+
+    def read_outputs(self, time: float) -> None:
+        """Read every non-Real output (for a row of results)."""
+        self._read(time, self._all_reads)
+
+    def _read(self, time: float, reads=None) -> None:
+        values, types = self.values, self.types
+        for c, getter, refs, indices in self._reads if reads is None else reads:
+            for k, value in zip(indices, c.call(getter, time, refs)):
+                values[k] = _PYTHON[types[k]](value)
+
+    def exchange(self, time: float, *, force: bool = False) -> None:
+        """Read the outputs, give connected inputs their sources' values, repeat while an
+        input changed (``force``: set every input at least once, as at initialisation)."""
+        values = self.values
+        if not self._writes:
+            return
+        self._read(time)
+        for _ in range(self.max_iterations):
+            changed = False
+            for c, setter, refs, sources, targets in self._writes:
+                new = [values[s] for s in sources]
+                if force or any(values[t] != v for t, v in zip(targets, new)):
+                    for t, v in zip(targets, new):
+                        values[t] = v
+                    self._check(time)
+                    c.call(setter, time, refs, new)
+                    changed = True
+            force = False
+            if not changed:
+                return
+            self._read(time)
+            for c in {w[0] for w in self._writes}:
+                c.read_outputs(time)     # Real outputs may follow a sampled input at once
+        self.notes.append(f"t = {time:.6g} s: Integer/Boolean/String signals did not settle "
+                          f"in {self.max_iterations} exchanges")
+
+    def _check(self, time: float) -> None:
+        for target, allowed, label, component in self._checks:
+            value = self.values[target]
+            if value is not None and value not in allowed:
+                raise ComponentFailure(component, "fmi2SetInteger", time, 3,
+                                       (f"connection {label}: {value} is not a value of the "
+                                        f"enumeration ({', '.join(map(str, sorted(allowed)))})",))
+
+    def restore(self, values: list, time: float) -> None:
+        """Put checkpointed values back and set the inputs the master had set."""
+        if len(values) != len(self.values):
+            raise SystemDefinitionError("the checkpoint's Integer/Boolean/String signals differ "
+                                        "from the system's")
+        self.values[:] = values
+        for c, setter, refs, _sources, targets in self._writes:
+            c.call(setter, time, refs, [self.values[t] for t in targets])
+
+
+def _text(value) -> str:
+    return value.decode("utf-8", "replace") if isinstance(value, bytes) else ("" if value is None else str(value))
+
+
+_PYTHON = {"Integer": int, "Enumeration": int, "Boolean": bool, "String": _text}
