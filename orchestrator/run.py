@@ -206,7 +206,8 @@ def simulate(system: System | str | Path, *, stop_time: float | None = None,
                          output=output, decimation=decimation, checkpoint_at=checkpoint_at,
                          checkpoint_dir=checkpoint_dir, resume=resume, report=report,
                          record=record, scenario=scenario)
-        with ExtractionPool() as pool:
+        # NaN and inf are reported by the run's own check (or allowed), not as numpy warnings
+        with ExtractionPool() as pool, np.errstate(over="ignore", invalid="ignore"):
             unpacked = _unpacked(system, pool)
             return _run(unpacked, pool, plan, options, scenario, output, record, decimation,
                         checkpoint_dir, progress, guard, allow_nonfinite)
