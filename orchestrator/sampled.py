@@ -147,7 +147,7 @@ class SampledSignals:
             return
         self._read(time)
         for _ in range(self.max_iterations):
-            changed = False
+            changed = []
             for c, setter, refs, sources, targets in self._writes:
                 new = [values[s] for s in sources]
                 if force or any(values[t] != v for t, v in zip(targets, new)):
@@ -155,12 +155,12 @@ class SampledSignals:
                         values[t] = v
                     self._check(time)
                     c.call(setter, time, refs, new)
-                    changed = True
+                    changed.append(c)
             force = False
             if not changed:
                 return
             self._read(time)
-            for c in {w[0] for w in self._writes}:
+            for c in dict.fromkeys(changed):
                 c.read_outputs(time)     # Real outputs may follow a sampled input at once
         self.notes.append(f"t = {time:.6g} s: Integer/Boolean/String signals did not settle "
                           f"in {self.max_iterations} exchanges")
