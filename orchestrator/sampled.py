@@ -174,10 +174,8 @@ class SampledSignals:
                                         f"enumeration ({', '.join(map(str, sorted(allowed)))})",))
 
     def restore(self, values: list, time: float) -> None:
-        """Put checkpointed values back and set the inputs the master had set."""
-        if len(values) != len(self.values):
-            raise SystemDefinitionError("the checkpoint's Integer/Boolean/String signals differ "
-                                        "from the system's")
+        """Put checkpointed values back (as many as ``values``, checked by the caller) and set
+        the inputs the master had set."""
         self.values[:] = values
         for c, setter, refs, _sources, targets in self._writes:
             c.call(setter, time, refs, [self.values[t] for t in targets])

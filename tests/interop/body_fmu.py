@@ -42,6 +42,7 @@ VARIABLES = [
     ("period", "Integer", 2, "parameter", "fixed", "10", None),
     ("mode_seen", "Integer", 3, "output", "discrete", None, None),
     ("mode", "Enumeration", 4, "input", "discrete", "1", None),
+    ("next_step", "Integer", 5, "output", "discrete", None, None),
     ("enabled", "Boolean", 0, "parameter", "fixed", "true", None),
     ("moving", "Boolean", 1, "output", "discrete", None, None),
     ("hold", "Boolean", 2, "input", "discrete", "false", None),

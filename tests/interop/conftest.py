@@ -3,6 +3,7 @@ and SSD folders shaped like the files other tools write."""
 
 from __future__ import annotations
 
+import os
 import shutil
 import textwrap
 from pathlib import Path
@@ -24,8 +25,12 @@ def body(tmp_path_factory):
     """``body("1.0" | "2.0" | "3.0") -> Path`` of the body FMU of that FMI version."""
     if shutil.which("gcc") is None or shutil.which("nm") is None:
         pytest.fail("the interop tests compile their FMUs with gcc and nm (binutils), which are missing")
-    folder = tmp_path_factory.mktemp("interop_fmus")
-    built = {}
+    # AEROFMU_INTEROP_FMUS: a folder to build into once and reuse (for mutation runs, which
+    # start a test session per mutant); by default every session builds its own
+    cache = os.environ.get("AEROFMU_INTEROP_FMUS")
+    folder = Path(cache) if cache else tmp_path_factory.mktemp("interop_fmus")
+    built = {v: folder / f"Body{v[0]}.fmu" for v in ("1.0", "2.0", "3.0")
+             if cache and (folder / f"Body{v[0]}.fmu").is_file()}
 
     def get(version: str) -> Path:
         if version not in built:

@@ -123,13 +123,49 @@ def test_a_transformation_on_an_integer_signal_is_refused(body):
         Master(gear_system(body, factor=2.0))
 
 
-def test_a_value_outside_the_enumeration_fails_the_run_naming_connection_and_time(body, tmp_path):
-    system = gear_system(body, "2.0", "2.0")
-    system.connections = [Connection("a", "steps", "b", "mode")]   # 0 at the start: not a Mode
-    system.components["b"].parameters = {}
+@pytest.mark.parametrize("source, time, value", [("steps", 0.0, 0), ("next_step", 2 * H, 3)])
+def test_a_value_outside_the_enumeration_fails_the_run_naming_connection_and_time(body, source, time, value):
+    """steps is 0 at the start, next_step (steps + 1) reaches 3 after the second step: neither
+    is an item of Mode (1, 2)."""
+    system = gear_system(body, "2.0", "3.0")
+    system.connections = [Connection("a", source, "b", "mode")]
     result = simulate(system, stop_time=0.1, options=MasterOptions(step_size=H), progress=False)
-    assert result.status == "failed"
-    assert "component 'b'" in result.reason and "a.steps -> b.mode: 0 is not a value" in result.reason
+    # the failing step is not accepted: the run reached the step before it
+    assert result.status == "failed" and result.time == pytest.approx(max(0.0, time - H))
+    assert result.reason == (f"component 'b' failed in fmi2SetInteger at t = {time:g} s (status error): "
+                             f"connection a.{source} -> b.mode: {value} is not a value of the "
+                             "enumeration (1, 2)")
+
+
+def test_a_real_connection_keeps_its_transformation_beside_sampled_ones(body):
+    system = gear_system(body)
+    system.connections.append(Connection("a", "x", "b", "x_other", factor=-2.0, offset=0.25))
+    master = Master(system, MasterOptions(algorithm="jacobi", step_size=H))
+    try:
+        master.initialize()
+        master.step()
+        assert master.value("b.x_other") == -2.0 * 1.0 + 0.25     # a.x at t = 0 (Jacobi)
+    finally:
+        master.close()
+
+
+def test_a_type_the_master_does_not_couple_is_refused_naming_it(body):
+    from orchestrator.system import Connector
+
+    system = gear_system(body)
+    system.components["a"].connectors["phase"] = Connector("phase", "output", "Binary")
+    system.components["b"].connectors["mode"] = Connector("mode", "input", "Binary")
+    with pytest.raises(SystemDefinitionError, match=r"connection a.phase -> b.mode: a.phase is of type "
+                       r"Binary, which this master does not couple \(it couples Real, Integer, Boolean, "
+                       r"Enumeration, String\)"):
+        Master(system)
+
+
+def test_string_values_are_read_as_text():
+    from orchestrator.sampled import _text
+
+    assert _text(b"caf\xc3\xa9") == "caf\u00e9" and _text(b"\xff") == "\ufffd"   # bad UTF-8 replaced
+    assert _text(None) == ""                                               # a NULL fmi2String
 
 
 def test_a_checkpoint_keeps_the_sampled_signals(body, tmp_path):

@@ -11,6 +11,7 @@
             8 omega (calculatedParameter, rad/s) = sqrt((k + c) / m)
    Integer  0 steps (output)         1 phase (output) = 1 + (steps / period) % 2
             2 period (parameter)     3 mode_seen (output) = mode
+            5 next_step (output) = steps + 1
    Enum     4 mode (input; 1 free, 2 pushed)
    Boolean  0 enabled (parameter)    1 moving (output) = v != 0   2 hold (input)
    String   0 label (parameter)      1 label_out (output) = tag_in if set, else label
@@ -93,6 +94,7 @@ static int body_get_integer(const BodyState *s, unsigned vr, long long *out) {
     case 2: *out = s->period; return 0;
     case 3: *out = s->mode; return 0;
     case 4: *out = s->mode; return 0;
+    case 5: *out = s->steps + 1; return 0;
     }
     return 3;
 }
