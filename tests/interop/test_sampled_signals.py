@@ -53,6 +53,7 @@ def test_an_fmi1_integer_output_drives_an_fmi3_enumeration_input(body, algorithm
         assert master.value("b.x") == pytest.approx(x, abs=1e-14)
         assert master.value("b.v") == pytest.approx(v, abs=1e-14)
         assert v == pytest.approx(1.5 * H * 10)             # pushed in steps 5-9 and 15-19
+        assert master.report()["notes"] == []                # every exchange settled at once
     finally:
         master.close()
 
