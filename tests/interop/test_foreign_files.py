@@ -5,7 +5,6 @@ diverges, FMUs without a binary for this platform, and --record of parameters.""
 from __future__ import annotations
 
 import logging
-import math
 
 import numpy as np
 import pytest
@@ -16,7 +15,7 @@ from orchestrator.master import MasterOptions
 from orchestrator.results import read_results
 from orchestrator.run import simulate
 from orchestrator.ssp import load_system
-from orchestrator.system import Component, System, SystemDefinitionError
+from orchestrator.system import Component, Connection, System, SystemDefinitionError
 
 from .body_fmu import build_body
 
@@ -178,7 +177,6 @@ def crane(body, step: float) -> System:
         "mass": 1000.0, "stiffness": 1.0e4, "coupling": 1.0e8, "x0": 0.01})
     system.components["load"] = Component("load", body("2.0"), parameters={
         "mass": 100.0, "stiffness": 0.0, "coupling": 1.0e8})
-    from orchestrator.system import Connection
     system.connections = [Connection("trolley", "x", "load", "x_other"),
                           Connection("load", "x", "trolley", "x_other")]
     return system
