@@ -299,7 +299,7 @@ class Master:
             start = self.components[component].instance.variables[connector].start
             self.U[self.input_index[f"{component}.{connector}"]] = float(start or 0.0)
         self._propagate(t0, "initialisation")
-        self.sampled.exchange(t0, force=True)
+        self.sampled.exchange(t0)
         for c in self.components.values():
             c.call("exitInitializationMode", t0)
         for c in self.components.values():

@@ -12,8 +12,8 @@ feed an Enumeration input and the other way round (:func:`~orchestrator.system.c
 the target's enumeration are refused when they arrive, naming connection and time.
 
 ``values`` holds every non-Real output and connected input as Python values (int,
-bool, str), in the order of ``names``; that list is what results record and what a
-checkpoint saves.
+bool, str), in the order of ``names`` (outputs first, ``n_outputs`` of them, their types
+in ``types``); that list is what results record and what a checkpoint saves.
 """
 
 from __future__ import annotations
@@ -72,9 +72,8 @@ class SampledSignals:
     """The non-Real outputs and connected inputs of a running system."""
 
     def __init__(self, components: dict, connections: list[Connection], max_iterations: int,
-                 notes: list[str] | None = None):
-        self.components = components
-        self.max_iterations = max(2, max_iterations)
+                 notes: list[str]):
+        self.max_iterations = max(2, max_iterations)   # one exchange and the check that it settled
         self.names: list[str] = []
         self.types: list[str] = []
         sources = {(conn.start_component, conn.start_connector) for conn in connections}
@@ -107,7 +106,6 @@ class SampledSignals:
             source = index[(conn.start_component, conn.start_connector)]
             target = len(self.names)
             self.names.append(f"{conn.end_component}.{conn.end_connector}")
-            self.types.append(variable.type)
             groups.setdefault((c.name, c.instance.setter(variable.name).__name__), []).append(
                 (variable.valueReference, source, target))
             if variable.type == "Enumeration" and variable.declaredType is not None \
@@ -119,7 +117,7 @@ class SampledSignals:
             self._writes.append((components[name], setter, [r[0] for r in rows],
                                  [r[1] for r in rows], [r[2] for r in rows]))
         self.values: list = [None] * len(self.names)
-        self.notes = [] if notes is None else notes
+        self.notes = notes
 
     @property
     def index(self) -> dict[str, int]:
@@ -139,9 +137,9 @@ class SampledSignals:
             for k, value in zip(indices, c.call(getter, time, refs)):
                 values[k] = _PYTHON[types[k]](value)
 
-    def exchange(self, time: float, *, force: bool = False) -> None:
+    def exchange(self, time: float) -> None:
         """Read the outputs, give connected inputs their sources' values, repeat while an
-        input changed (``force``: set every input at least once, as at initialisation)."""
+        input changed (every input is set at the first exchange: its value was None)."""
         values = self.values
         if not self._writes:
             return
@@ -150,13 +148,12 @@ class SampledSignals:
             changed = []
             for c, setter, refs, sources, targets in self._writes:
                 new = [values[s] for s in sources]
-                if force or any(values[t] != v for t, v in zip(targets, new)):
+                if any(values[t] != v for t, v in zip(targets, new)):
                     for t, v in zip(targets, new):
                         values[t] = v
                     self._check(time)
                     c.call(setter, time, refs, new)
                     changed.append(c)
-            force = False
             if not changed:
                 return
             self._read(time)

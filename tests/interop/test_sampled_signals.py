@@ -69,6 +69,7 @@ def test_sampled_outputs_are_results_columns(body, tmp_path):
     assert np.array_equal(results["b.steps"], np.arange(21))
     assert np.array_equal(results["a.moving"], [0.0] + [1.0] * 20)   # v = 0 only at t = 0
     assert not any("label_out" in name for name in results.names)           # Strings are no columns
+    assert "b.mode" not in results.names       # connected inputs are no columns (as for Real ones)
     assert results.metadata["string_outputs_at_start"]["a.label_out"] == "body"
 
 
@@ -124,11 +125,13 @@ def test_a_transformation_on_an_integer_signal_is_refused(body):
         Master(gear_system(body, factor=2.0))
 
 
+@pytest.mark.parametrize("target", ["3.0", "1.0"])    # FMI 1.0 items are numbered 1, 2 in order
 @pytest.mark.parametrize("source, time, value", [("steps", 0.0, 0), ("next_step", 2 * H, 3)])
-def test_a_value_outside_the_enumeration_fails_the_run_naming_connection_and_time(body, source, time, value):
+def test_a_value_outside_the_enumeration_fails_the_run_naming_connection_and_time(
+        body, source, time, value, target):
     """steps is 0 at the start, next_step (steps + 1) reaches 3 after the second step: neither
     is an item of Mode (1, 2)."""
-    system = gear_system(body, "2.0", "3.0")
+    system = gear_system(body, "2.0", target)
     system.connections = [Connection("a", source, "b", "mode")]
     result = simulate(system, stop_time=0.1, options=MasterOptions(step_size=H), progress=False)
     # the failing step is not accepted: the run reached the step before it
@@ -148,6 +151,45 @@ def test_a_real_connection_keeps_its_transformation_beside_sampled_ones(body):
         assert master.value("b.x_other") == -2.0 * 1.0 + 0.25     # a.x at t = 0 (Jacobi)
     finally:
         master.close()
+
+
+def test_feedthrough_carries_a_change_through_a_chain_at_the_same_instant(body):
+    """a.phase -> b.mode, b.mode_seen (= mode, at once) -> c.mode: c sees a's phase of the
+    same communication point, not the one before."""
+    system = gear_system(body, "2.0", "3.0")
+    system.components["c"] = Component("c", body("1.0"))
+    system.connections.append(Connection("b", "mode_seen", "c", "mode"))
+    master = Master(system, MasterOptions(step_size=H))
+    try:
+        master.initialize()
+        for k in range(1, 13):
+            master.step()
+            master.sampled.read_outputs(master.time)
+            values = dict(zip(master.sampled.names, master.sampled.values))
+            assert values["c.mode_seen"] == values["a.phase"] == 1 + (k // 5) % 2, k
+    finally:
+        master.close()
+
+
+@pytest.mark.parametrize("start, end, message", [
+    ("x_other", "x_other", "x_other is not an output of a"),
+    ("x", "v", "v is not an input of b"),
+    ("nothing", "x_other", "nothing is not an output of a"),
+    ("x", "nothing", "nothing is not an input of b"),
+])
+def test_a_connection_must_join_an_output_to_an_input(body, start, end, message):
+    system = gear_system(body)
+    system.connections = [Connection("a", start, "b", end)]
+    with pytest.raises(SystemDefinitionError, match=f"connection a.{start} -> b.{end}: {message}"):
+        Master(system)
+
+
+def test_a_type_declared_on_one_end_only_is_left_to_the_fmus(body):
+    from orchestrator.system import Connector
+
+    system = gear_system(body)
+    system.components["a"].connectors["phase"] = Connector("phase", "output", "Binary")
+    Master(system).close()      # the FMUs' own types (Integer, Enumeration) are what counts
 
 
 def test_a_type_the_master_does_not_couple_is_refused_naming_it(body):
