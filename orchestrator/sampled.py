@@ -110,8 +110,8 @@ class SampledSignals:
                 (variable.valueReference, source, target))
             if variable.type == "Enumeration" and variable.declaredType is not None \
                     and variable.declaredType.items:
-                allowed = {int(item.value) if item.value is not None else k + 1   # FMI 1.0: 1, 2, ...
-                           for k, item in enumerate(variable.declaredType.items)}
+                # (fmpy numbers FMI 1.0 items 1, 2, ... itself: 1.0 gives them no value)
+                allowed = {int(item.value) for item in variable.declaredType.items}
                 self._checks.append((target, allowed, conn.label, conn.end_component))
         for (name, setter), rows in groups.items():
             self._writes.append((components[name], setter, [r[0] for r in rows],
