@@ -8,7 +8,8 @@ communication step and integrates the selected equations of motion with fixed-st
 
 Input start values describe steady flight at the default condition of the data file
 (11 000 m, TAS 230.15 m/s, straight and level) with the default fuel load (25 000 kg in
-the outer and inner wing tanks, ``[fuel]`` of the data file), and thrust_1 = thrust_2 =
+the outer and inner wing tanks: ``[fuel.default_state]``, FuelSystem.fmu's output at that
+load and condition), and thrust_1 = thrust_2 =
 half the trim thrust there, so the FMU flies trimmed with its inputs left unconnected.
 """
 
