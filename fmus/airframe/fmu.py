@@ -167,6 +167,8 @@ class AirframeSlave(UnitSlave):
     state_attributes = ("_state", "_alpha_warned", "_derivative_at_state", "_derivative_inputs",
                         "_trim")
     default_experiment_times = (0.0, 60.0, 0.02)
+    #: one doStep is at most max_integration_step x max_substeps long (toolkit)
+    substep_parameter = "max_integration_step"
 
     # ------------------------------------------------------------------ checks
     def check(self):

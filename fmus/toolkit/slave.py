@@ -27,6 +27,7 @@ of pythonfmu 0.7 (``../shared/pythonfmu-notes.md``):
 from __future__ import annotations
 
 import copy
+import math
 import sys
 import traceback
 from typing import ClassVar
@@ -44,7 +45,9 @@ _PHASES = ("instantiated", "initialization", "stepping", "terminated")
 class StepError(Exception):
     """Raised by a unit's physics for a condition that ends the run (e.g. ground impact).
 
-    Its message is logged as an error and ``doStep`` returns fmi2Discard.
+    Its message is logged with status discard and ``doStep`` returns fmi2Discard (the step
+    could not be completed); any other failure is logged as an error, which the FMU's
+    native layer answers with fmi2Error.
     """
 
 
@@ -87,6 +90,11 @@ class UnitSlave(Fmi2Slave):
     default_experiment_times: ClassVar[tuple[float, float, float]] = (0.0, 10.0, 0.02)
     #: Set by the build in the generated entry class.
     fmu_guid: ClassVar[str] = ""
+    #: The parameter holding the unit's longest integration sub-step (s), when the work of
+    #: a step grows with its length; a step needing more than ``max_substeps`` of them is
+    #: refused, so one doStep is bounded work.
+    substep_parameter: ClassVar[str | None] = None
+    max_substeps: ClassVar[int] = 100_000
 
     def __init_subclass__(cls, **kwargs):
         super().__init_subclass__(**kwargs)
@@ -165,9 +173,10 @@ class UnitSlave(Fmi2Slave):
             if problems:
                 raise ValueError("; ".join(problems))
             self.setup()
+            self._check_outputs("initialisation")
             self._phase = "stepping"
             self._setters = self._lookups["set_after_init"]
-        except Exception as exc:  # reported by the next doStep
+        except Exception as exc:  # logged as an error: fmi2Error from the native layer
             self._fail("initialisation", exc)
 
     def do_step(self, current_time, step_size):
@@ -179,16 +188,48 @@ class UnitSlave(Fmi2Slave):
         if self._failure is not None:
             self.error(f"cannot step: {self._failure}; restore an FMU state or reset")
             return False
+        too_long = self._too_much_work(step_size)
+        if too_long:
+            self.error(too_long)
+            return False
         try:
             self.step(current_time, step_size)
+            self._check_outputs(f"the step to t = {current_time + step_size:.6g} s")
             self._inputs_changed = False
             return True
         except StepError as exc:
             self._failure = f"t = {current_time + step_size:.6g} s: {exc}"
-            self.error(self._failure)
+            self.log(f"{self.instance_name}: {self._failure}", Fmi2Status.discard)
         except Exception as exc:
             self._fail(f"doStep at t = {current_time:.6g} s", exc)
         return False
+
+    def _too_much_work(self, step_size) -> str | None:
+        """Why a step of ``step_size`` s would take more than ``max_substeps`` sub-steps."""
+        if self.substep_parameter is None:
+            return None
+        substep = getattr(self, self.substep_parameter)
+        if step_size <= substep * self.max_substeps:
+            return None
+        return (f"doStep of {step_size:.6g} s refused: it needs more than {self.max_substeps} sub-steps of "
+                f"{self.substep_parameter} = {substep:.6g} s (the limit of one step is "
+                f"{self.substep_parameter} x {self.max_substeps} = {substep * self.max_substeps:.6g} s)")
+
+    def _check_outputs(self, where: str) -> None:
+        """Raise when an output is not finite (a finite but huge input can overflow)."""
+        values = self.__dict__
+        names = self._lookups["real_outputs"]
+        try:
+            total = sum(values[name] for name in names)
+        except TypeError:
+            total = float("nan")
+        if math.isfinite(total):
+            return
+        bad = [name for name in names if not (isinstance(values[name], (int, float))
+                                              and math.isfinite(values[name]))]
+        if bad:
+            raise FloatingPointError(f"{where} gave outputs that are not finite: "
+                                     + ", ".join(f"{name} = {values[name]!r}" for name in bad))
 
     def terminate(self):
         self._phase = "terminated"
@@ -385,4 +426,5 @@ def _build_lookups(ports: PortTable) -> dict:
         "set_before_init": [_setter_entry(p) if settable(p, False) else None for p in ports],
         "set_after_init": [_setter_entry(p) if settable(p, True) else None for p in ports],
         "get": {kind: [p.name if p.type == kind else None for p in ports] for kind in TYPES},
+        "real_outputs": [p.name for p in ports if p.causality == "output" and p.type == "Real"],
     }
