@@ -332,3 +332,34 @@ def test_a_copied_fmu_runs_without_aerofmu_installed(built, name, tmp_path):
                           capture_output=True, text=True, timeout=300, cwd=tmp_path)
     assert done.returncode == 0, done.stderr[-3000:]
     assert "ran" in done.stdout
+
+
+@names
+def test_initial_unknowns_declare_every_input_they_depend_on(built, name):
+    # ModelStructure/InitialUnknowns lists dependencies explicitly (no attribute means "all
+    # knowns": false algebraic loops in OMSimulator). Sound means: an input moved during
+    # initialisation changes only outputs that name it.
+    instance = new_instance(built(name))
+    md = instance.model_description
+    declared = {u.variable.name: {d.name for d in u.dependencies} for u in md.initialUnknowns}
+    assert all(u.dependencies is not None for u in md.initialUnknowns)
+    outputs = [v.name for v in real_ports(instance, "output")]
+    instance.slave.setupExperiment(startTime=0.0)
+    instance.slave.enterInitializationMode()
+    baseline = instance.get(*outputs)
+    undeclared = []
+    for port, value in perturbed_inputs(instance, fraction=0.01).items():
+        instance.set(**{port: value})
+        try:
+            moved = instance.get(*outputs)
+        except FMICallException:  # this perturbation is not a valid initial condition
+            moved = baseline
+        # a change beyond rounding (1e-9 relative; a 1 % move of a real dependency shows
+        # far above it, while a trim solved anew may differ in the last bits of outputs
+        # that do not depend on the input, e.g. the airspeed rebuilt from body velocities)
+        undeclared += [f"{out} depends on {port}" for out, before, after in zip(outputs, baseline, moved)
+                       if abs(after - before) > 1e-9 * max(1.0, abs(before)) and port not in declared[out]]
+        instance.set(**{port: float(instance.variables[port].start)})
+    instance.slave.exitInitializationMode()
+    instance.free()
+    assert not undeclared

@@ -101,6 +101,13 @@ def unit_problems(cls: type[UnitSlave]) -> list[str]:
         cls.ports.validate()
     except PortError as exc:
         problems.append(str(exc))
+    inputs = {p.name for p in cls.ports if p.causality == "input"}
+    problems += [f"setup_inputs names {name!r}, which is not an input"
+                 for name in cls.setup_inputs if name not in inputs]
+    parameters = {p.name: p for p in cls.ports if p.causality == "parameter"}
+    if cls.substep_parameter is not None and (cls.substep_parameter not in parameters or
+                                              parameters[cls.substep_parameter].type != "Real"):
+        problems.append(f"substep_parameter {cls.substep_parameter!r} is not a Real parameter")
     if cls.role is not None:
         roles = load_contract()
         if cls.role not in roles:

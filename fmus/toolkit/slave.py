@@ -90,6 +90,9 @@ class UnitSlave(Fmi2Slave):
     default_experiment_times: ClassVar[tuple[float, float, float]] = (0.0, 10.0, 0.02)
     #: Set by the build in the generated entry class.
     fmu_guid: ClassVar[str] = ""
+    #: Inputs whose values :meth:`setup` reads to build the initial state (e.g. the mass
+    #: of a trim): outputs without ``initial_depends_on`` depend on them at initialisation.
+    setup_inputs: ClassVar[tuple[str, ...]] = ()
     #: The parameter holding the unit's longest integration sub-step (s), when the work of
     #: a step grows with its length; a step needing more than ``max_substeps`` of them is
     #: refused, so one doStep is bounded work.
@@ -164,6 +167,7 @@ class UnitSlave(Fmi2Slave):
 
     def enter_initialization_mode(self):
         self._phase = "initialization"
+        self._inputs_changed = True  # outputs read now are computed from the start values
 
     def exit_initialization_mode(self):
         self._inputs_changed = False
