@@ -196,3 +196,18 @@ def test_without_the_native_layer_a_physical_end_is_logged_as_a_discard():
     slave._y = [float("nan"), 0.0]  # the physics diverged
     assert slave.do_step(0.0, H) is False
     assert any("the oscillator diverged" in m for m in _logged(slave, 2))
+
+
+def test_one_step_is_bounded_work_a_longer_one_is_refused_naming_the_limit(built):
+    import time
+
+    airframe = new_instance(built("Airframe"))
+    airframe.slave._aerofmu_instance = airframe
+    airframe.initialize()
+    started = time.perf_counter()
+    # max_integration_step 0.02 s x 100 000 sub-steps = 2000 s; a 1e6 s step ran ~2 h before
+    message = _error(airframe.slave.doStep, 0.0, 1.0e6)
+    assert time.perf_counter() - started < 1.0
+    assert "more than 100000 sub-steps of max_integration_step = 0.02 s" in message
+    assert "max_integration_step x 100000 = 2000 s" in message
+    airframe.free()

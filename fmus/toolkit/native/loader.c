@@ -303,11 +303,12 @@ static void uri_to_path(const char *uri, char *path, size_t size)
 
 /* Instantiation failed before there is an instance: tell the host's logger and stderr
    (a host may log nothing, e.g. fmusim without --log-fmi-calls showed only exit status 3). */
-static void refuse_instance(const fmi2CallbackFunctions *callbacks, fmi2String name, const char *why)
+static void refuse_instance(const fmi2CallbackFunctions *callbacks, fmi2String name, const char *why,
+                            fmi2Boolean loggingOn)
 {
     char text[4096];
     snprintf(text, sizeof text, "aerofmu: cannot instantiate %s: %s", name ? name : "the FMU", why);
-    fprintf(stderr, "%s\n", text);
+    if (!callbacks || !callbacks->logger || !loggingOn) fprintf(stderr, "%s\n", text);
     if (callbacks && callbacks->logger) {
         Instance temporary = {.magic = MAGIC, .logging_on = 1, .host = *callbacks, .name = (char *)(name ? name : "")};
         emit(&temporary, fmi2Error, "logStatusError", text);
@@ -322,31 +323,31 @@ FMI2_Export fmi2Component fmi2Instantiate(fmi2String name, fmi2Type type, fmi2St
     char resources[PATH_MAX], why[4096] = "";
     uri_to_path(resourceLocation ? resourceLocation : "", resources, sizeof resources);
     if (!name || !*name) {
-        refuse_instance(callbacks, name, "the instance name is empty");
+        refuse_instance(callbacks, name, "the instance name is empty", loggingOn);
         return NULL;
     }
     if (type != fmi2CoSimulation) {
-        refuse_instance(callbacks, name, "this FMU supports co-simulation only");
+        refuse_instance(callbacks, name, "this FMU supports co-simulation only", loggingOn);
         return NULL;
     }
     if (!load_table(resources, why, sizeof why)) {
-        refuse_instance(callbacks, name, why);
+        refuse_instance(callbacks, name, why, loggingOn);
         return NULL;
     }
     if (!guid || strcmp(guid, model.guid) != 0) {
         snprintf(why, sizeof why, "guid %s is not this FMU's guid %s", guid ? guid : "(null)", model.guid);
-        refuse_instance(callbacks, name, why);
+        refuse_instance(callbacks, name, why, loggingOn);
         return NULL;
     }
     if (!aerofmu_load_wrapper(resources, why, sizeof why)) {
-        refuse_instance(callbacks, name, why);
+        refuse_instance(callbacks, name, why, loggingOn);
         return NULL;
     }
     fmi2InstantiateTYPE *wrapped = WRAPPED(fmi2Instantiate);
     Instance *in = calloc(1, sizeof *in);
     if (!in || !wrapped || !(in->name = strdup(name))) {
         free(in);
-        refuse_instance(callbacks, name, "out of memory, or the wrapper lacks fmi2Instantiate");
+        refuse_instance(callbacks, name, "out of memory, or the wrapper lacks fmi2Instantiate", loggingOn);
         return NULL;
     }
     in->magic = MAGIC;
@@ -474,9 +475,9 @@ FMI2_Export fmi2Status fmi2Reset(fmi2Component c)
 
 /* ------------------------------------------------------------------ getters and setters */
 
-static const char *type_name(char type)
+static const char *a_type(char type)
 {
-    return type == 'R' ? "Real" : type == 'I' ? "Integer" : type == 'B' ? "Boolean" : "String";
+    return type == 'R' ? "a Real" : type == 'I' ? "an Integer" : type == 'B' ? "a Boolean" : "a String";
 }
 
 /* the variable behind vr for fmi2<function> of `type`, or NULL after a message */
@@ -488,8 +489,8 @@ static const Variable *variable(Instance *in, const char *function, char type, f
     }
     const Variable *v = &model.variables[vr];
     if (v->type != type) {
-        complain(in, fmi2Error, "%s: '%s' (value reference %u) is a %s, not a %s", function, v->name, vr,
-                 type_name(v->type), type_name(type));
+        complain(in, fmi2Error, "%s: '%s' (value reference %u) is %s, not %s", function, v->name, vr,
+                 a_type(v->type), a_type(type));
         return NULL;
     }
     return v;
