@@ -137,8 +137,10 @@ int main(int argc, char **argv)
         printf("done\n");
         return 0;
     }
+    /* FMU_HOST_LOGGING_OFF: instantiate with logging off, as hosts such as fmusim do */
+    fmi2Boolean logging = getenv("FMU_HOST_LOGGING_OFF") ? fmi2False : fmi2True;
     fmi2Component c = fmi2Instantiate_("native", fmi2CoSimulation, argv[3], resources, &callbacks,
-                                       fmi2False, fmi2True);
+                                       fmi2False, logging);
     if (!c) {
         fprintf(stderr, "fmi2Instantiate failed\n");
         return 3;

@@ -119,11 +119,11 @@ static const char PROBE[] =
     "import importlib.util as u, os, sys, sysconfig as c\n"
     "v = c.get_config_var\n"
     "lib = os.path.join(v('LIBDIR') or '', v('INSTSONAME') or '')\n"
-    "print('aerofmu-libpython=' + (lib if v('Py_ENABLE_SHARED') and os.path.isfile(lib) else ''))\n"
+    "print('aerofmu-libpython=' + (lib if '.so' in lib and os.path.isfile(lib) else ''))\n"
     "print('aerofmu-home=' + sys.base_prefix)\n"
     "print('aerofmu-path=' + os.pathsep.join(dict.fromkeys(p for p in sys.path[1:] if p)))\n"
     "missing = [m for m in ('numpy', 'scipy') if u.find_spec(m) is None]\n"
-    "print('aerofmu-requirements=' + ('ok' if not missing else 'missing ' + ' and '.join(missing)))\n";
+    "print('aerofmu-requirements=' + ('ok' if not missing else ' and '.join(missing)))\n";
 
 typedef struct {
     char libpython[PATH_MAX];
@@ -173,6 +173,27 @@ static int probe(const char *python, Probe *answer)
     int status = 0;
     waitpid(child, &status, 0);
     return WIFEXITED(status) && WEXITSTATUS(status) == 0 && answer->home[0];
+}
+
+/* probe `python` with the home and path already chosen (so it reports on them) */
+static int ask(const char *python, const Settings *s, Probe *answer)
+{
+    char *saved_home = getenv("PYTHONHOME") ? strdup(getenv("PYTHONHOME")) : NULL;
+    char *saved_path = getenv("PYTHONPATH") ? strdup(getenv("PYTHONPATH")) : NULL;
+    if (s->home[0]) setenv("PYTHONHOME", s->home, 1);
+    if (s->path[0]) setenv("PYTHONPATH", s->path, 1);
+    int answered = probe(python, answer);
+    if (saved_home) setenv("PYTHONHOME", saved_home, 1); else unsetenv("PYTHONHOME");
+    if (saved_path) setenv("PYTHONPATH", saved_path, 1); else unsetenv("PYTHONPATH");
+    free(saved_home);
+    free(saved_path);
+    return answered;
+}
+
+static int same_file(const char *a, const char *b)
+{
+    struct stat x, y;
+    return stat(a, &x) == 0 && stat(b, &y) == 0 && x.st_dev == y.st_dev && x.st_ino == y.st_ino;
 }
 
 /* "<prefix>/lib/libpython3.11.so.1.0" -> "<prefix>/bin/python3.11", if that exists */
@@ -231,39 +252,44 @@ static int choose_python(const char *resources, Settings *s, char *why, size_t s
             return 1;
         }
     }
-    /* the interpreter that fills in what is missing: AEROFMU_PYTHON, else the one the
-       given libpython belongs to, else python3 on PATH */
+    /* the interpreter that fills in what is missing: AEROFMU_PYTHON, else python3 on PATH
+       (when a libpython is given, only if it is that interpreter's), else the interpreter
+       the given libpython belongs to */
     char python[PATH_MAX] = "";
+    Probe answer;
+    int answered = 0;
     const char *chosen = getenv("AEROFMU_PYTHON");
     if (chosen && *chosen) {
         if (!on_path(chosen, python, sizeof python)) {
             snprintf(why, size, "AEROFMU_PYTHON=%s is not an executable Python interpreter", chosen);
             return 0;
         }
-        append(s->origin, sizeof s->origin, "%s", "AEROFMU_PYTHON");
-    } else if (s->libpython[0] && interpreter_of_library(s->libpython, python, sizeof python)) {
-        append(s->origin, sizeof s->origin, "the interpreter of %s", s->libpython);
-    } else if (on_path("python3", python, sizeof python)) {
-        append(s->origin, sizeof s->origin, "%s found on PATH", python);
-    } else if (given == 3) {
-        return 1;  /* everything given and nothing to ask: trust it */
+        append(s->origin, sizeof s->origin, "AEROFMU_PYTHON=%s", python);
+        answered = ask(python, s, &answer);
     } else {
-        snprintf(why, size, "no Python interpreter found: put a python3 (3.8 or newer, built with "
-                 "--enable-shared, with numpy and scipy) on PATH, or name one with AEROFMU_PYTHON, or set "
-                 "AEROFMU_LIBPYTHON, AEROFMU_PYTHONHOME and AEROFMU_PYTHONPATH");
-        return 0;
+        int found = on_path("python3", python, sizeof python);
+        if (found && ask(python, s, &answer)) {
+            answered = !s->libpython[0] || same_file(s->libpython, answer.libpython);
+            if (answered) append(s->origin, sizeof s->origin, "%s found on PATH", python);
+        }
+        if (!answered && s->libpython[0]) {
+            found = interpreter_of_library(s->libpython, python, sizeof python);
+            if (!found) {
+                snprintf(why, size, "no interpreter belongs to AEROFMU_LIBPYTHON=%s (no <prefix>/bin/python3 beside "
+                         "its <prefix>/lib): name it with AEROFMU_PYTHON, or set AEROFMU_PYTHONHOME and "
+                         "AEROFMU_PYTHONPATH too", s->libpython);
+                return given == 3;  /* everything given and nothing to ask: trust it */
+            }
+            answered = ask(python, s, &answer);
+            append(s->origin, sizeof s->origin, "%s, the interpreter of AEROFMU_LIBPYTHON", python);
+        }
+        if (!found) {
+            snprintf(why, size, "no Python interpreter found: put a python3 (3.8 or newer, with its shared "
+                     "libpython, numpy and scipy) on PATH, or name one with AEROFMU_PYTHON, or set "
+                     "AEROFMU_LIBPYTHON, AEROFMU_PYTHONHOME and AEROFMU_PYTHONPATH");
+            return 0;
+        }
     }
-    /* the probe runs with the home and path already chosen, so it reports on them */
-    char *saved_home = getenv("PYTHONHOME") ? strdup(getenv("PYTHONHOME")) : NULL;
-    char *saved_path = getenv("PYTHONPATH") ? strdup(getenv("PYTHONPATH")) : NULL;
-    if (s->home[0]) setenv("PYTHONHOME", s->home, 1);
-    if (s->path[0]) setenv("PYTHONPATH", s->path, 1);
-    Probe answer;
-    int answered = probe(python, &answer);
-    if (saved_home) setenv("PYTHONHOME", saved_home, 1); else unsetenv("PYTHONHOME");
-    if (saved_path) setenv("PYTHONPATH", saved_path, 1); else unsetenv("PYTHONPATH");
-    free(saved_home);
-    free(saved_path);
     if (!answered) {
         snprintf(why, size, "%s does not run as a Python interpreter (%s)", python, s->origin);
         return 0;
@@ -277,7 +303,7 @@ static int choose_python(const char *resources, Settings *s, char *why, size_t s
         return 0;
     }
     if (strcmp(answer.requirements, "ok") != 0) {
-        snprintf(why, size, "the FMU needs numpy and scipy, but %s has %s: install them "
+        snprintf(why, size, "the FMU needs numpy and scipy, but %s cannot import %s: install them "
                  "(%s -m pip install numpy scipy) or choose another interpreter with AEROFMU_PYTHON",
                  python, answer.requirements[0] ? answer.requirements : "no answer", python);
         return 0;
