@@ -12,8 +12,9 @@ int aerofmu_load_wrapper(const char *resources, char *why, size_t size);
 /* The wrapper's function `name`, or NULL before it is loaded. */
 void *aerofmu_wrapper_function(const char *name);
 
-/* What `aerofmu doctor` prints: how this library would find Python, and whether it can
-   (it runs the discovery without starting an interpreter). Returns 0 when it can. */
+/* For `aerofmu doctor` (exported): how this library would find Python in a native host
+   with this process's environment, and whether it can; the discovery runs, no interpreter
+   is started. "libpython=...\nhome=...\npath=...\nfrom=...\n" and 0, or "cannot run: ..." and 1. */
 int aerofmu_diagnose(const char *resources, char *report, size_t size);
 
 #endif

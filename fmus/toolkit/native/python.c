@@ -381,14 +381,10 @@ void *aerofmu_wrapper_function(const char *name)
     return wrapper ? dlsym(wrapper, name) : NULL;
 }
 
-int aerofmu_diagnose(const char *resources, char *report, size_t size)
+__attribute__((visibility("default"))) int aerofmu_diagnose(const char *resources, char *report, size_t size)
 {
     Settings s;
     char why[2048] = "";
-    if (dlsym(RTLD_DEFAULT, "Py_IsInitialized")) {
-        snprintf(report, size, "running inside a Python process: the FMU uses its interpreter\n");
-        return 0;
-    }
     if (!choose_python(resources, &s, why, sizeof why)) {
         snprintf(report, size, "cannot run: %s\n", why);
         return 1;
