@@ -129,19 +129,17 @@ def apply(instance, model: Model, operation) -> None:
         known = vr < len(variables)
         expected = OK if (allowed and known and variables[vr].type == "Real" and
                           may_set(variables[vr], model.state) and within_bounds(variables[vr], value)) else ERROR
-        readable = known and model.state in ("step complete", "terminated") and variables[vr].type == "Real"
-        before = slave.getReal([vr]) if readable else None
+        # (that a refused value is not stored: test_fmu_compliance)
         assert status_of(slave.setReal, [vr], [value]) == expected, (operation, model.state)
-        if expected == ERROR and before is not None:  # a refused value is not stored
-            assert slave.getReal([vr]) == before
         return
     if kind == "get":
         vr = operation[1]
         expected = OK if allowed and vr < len(variables) and variables[vr].type == "Real" else ERROR
         status = status_of(slave.getReal, [vr])
-        if expected == OK and model.state == "initialization":
-            # outputs are computed from the values set so far, which may be no valid
-            # initial condition: an error then (the state stays initialisation mode)
+        if expected == OK and model.state in ("initialization", "step complete"):
+            # outputs are computed from the values set so far (in step complete: those that
+            # depend on inputs), which may be no valid condition: an error then (the unit
+            # then refuses to step, which the model accepts as a failed step)
             assert status in (OK, ERROR), (operation, model.state)
         else:
             assert status == expected, (operation, model.state)

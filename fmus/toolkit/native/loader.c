@@ -513,6 +513,20 @@ static int settable(const Variable *v, int state)
 }
 
 /* 1 when every value of the call may be stored; else 0, after a message for each refusal */
+/* the shortest "%g" text that reads back as `value` (1e-06, not 9.9999999999999995e-07) */
+static const char *number(double value, char *text, size_t size)
+{
+    if (value == floor(value) && fabs(value) < 1e15) {  /* whole numbers as such: 2000000 */
+        snprintf(text, size, "%.0f", value);
+        return text;
+    }
+    for (int digits = 1; digits <= 17; digits++) {
+        snprintf(text, size, "%.*g", digits, value);
+        if (strtod(text, NULL) == value || value != value) break;
+    }
+    return text;
+}
+
 static int check_set(Instance *in, const char *function, char type, const fmi2ValueReference vr[], size_t n,
                      const void *values)
 {
@@ -549,8 +563,10 @@ static int check_set(Instance *in, const char *function, char type, const fmi2Va
         } else {
             double value = type == 'R' ? ((const fmi2Real *)values)[i] : ((const fmi2Integer *)values)[i];
             if (!isfinite(value) || value < v->min || value > v->max) {
-                complain(in, fmi2Error, "%s: %s '%s' refused value %.17g (allowed range [%.17g, %.17g]); "
-                         "nothing was set", function, v->causality, v->name, value, v->min, v->max);
+                char shown[32], low[32], high[32];
+                complain(in, fmi2Error, "%s: %s '%s' refused value %s (allowed range [%s, %s]); nothing was set",
+                         function, v->causality, v->name, number(value, shown, sizeof shown),
+                         number(v->min, low, sizeof low), number(v->max, high, sizeof high));
                 good = 0;
             }
         }
@@ -617,15 +633,19 @@ SETTER(fmi2SetString, fmi2String, 'S')
 FMI2_Export fmi2Status fmi2DoStep(fmi2Component c, fmi2Real t, fmi2Real h, fmi2Boolean noPrior)
 {
     ENTER(fmi2DoStep, STEP_COMPLETE);
+    char shown_t[32], shown_h[32];
+    number(t, shown_t, sizeof shown_t);
+    number(h, shown_h, sizeof shown_h);
     if (!isfinite(t) || !isfinite(h) || !(h > 0.0)) {
-        complain(in, fmi2Error, "fmi2DoStep: the communication point (%.17g s) must be finite and the step "
-                 "size (%.17g s) finite and positive", t, h);
+        complain(in, fmi2Error, "fmi2DoStep: the communication point (%s s) must be finite and the step "
+                 "size (%s s) finite and positive", shown_t, shown_h);
         return fmi2Error;
     }
     /* the master's clock and the FMU's agree to rounding (k h against a sum of h) */
     if (fabs(t - in->time) > 1e-9 * fmax(fabs(in->time), h)) {
-        complain(in, fmi2Error, "fmi2DoStep: communication point %.17g s differs from the FMU's time %.17g s",
-                 t, in->time);
+        char shown_time[32];
+        complain(in, fmi2Error, "fmi2DoStep: communication point %s s differs from the FMU's time %s s",
+                 shown_t, number(in->time, shown_time, sizeof shown_time));
         return fmi2Error;
     }
     fmi2Status returned = wrapped(in->inner, t, h, noPrior);
