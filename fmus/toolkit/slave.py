@@ -28,6 +28,7 @@ from __future__ import annotations
 
 import copy
 import math
+import operator
 import sys
 import traceback
 from typing import ClassVar
@@ -107,6 +108,10 @@ class UnitSlave(Fmi2Slave):
         if shadowed:
             raise PortError(f"{cls.__name__}: port names shadow FMU attributes: {shadowed}")
         cls._lookups = _build_lookups(cls.ports)
+        outputs = cls._lookups["real_output_names"]
+        # the Real outputs' values from the instance dict, as a tuple (also for one output)
+        cls._output_values = staticmethod(operator.itemgetter(*outputs, outputs[0]) if outputs
+                                          else lambda values: ())
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
@@ -177,7 +182,7 @@ class UnitSlave(Fmi2Slave):
             if problems:
                 raise ValueError("; ".join(problems))
             self.setup()
-            self._check_outputs("initialisation")
+            self._check_outputs(None)
             self._phase = "stepping"
             self._setters = self._lookups["set_after_init"]
         except Exception as exc:  # logged as an error: fmi2Error from the native layer
@@ -192,13 +197,15 @@ class UnitSlave(Fmi2Slave):
         if self._failure is not None:
             self.error(f"cannot step: {self._failure}; restore an FMU state or reset")
             return False
-        too_long = self._too_much_work(step_size)
-        if too_long:
-            self.error(too_long)
-            return False
+        if self.substep_parameter is not None:
+            too_long = self._too_much_work(step_size)
+            if too_long:
+                self.error(too_long)
+                return False
         try:
             self.step(current_time, step_size)
-            self._check_outputs(f"the step to t = {current_time + step_size:.6g} s")
+            if not math.isfinite(sum(self._output_values(self.__dict__))):  # one sum: the usual case
+                self._check_outputs(current_time + step_size)
             self._inputs_changed = False
             return True
         except StepError as exc:
@@ -210,8 +217,6 @@ class UnitSlave(Fmi2Slave):
 
     def _too_much_work(self, step_size) -> str | None:
         """Why a step of ``step_size`` s would take more than ``max_substeps`` sub-steps."""
-        if self.substep_parameter is None:
-            return None
         substep = getattr(self, self.substep_parameter)
         if step_size <= substep * self.max_substeps:
             return None
@@ -219,19 +224,22 @@ class UnitSlave(Fmi2Slave):
                 f"{self.substep_parameter} = {substep:.6g} s (the limit of one step is "
                 f"{self.substep_parameter} x {self.max_substeps} = {substep * self.max_substeps:.6g} s)")
 
-    def _check_outputs(self, where: str) -> None:
-        """Raise when an output is not finite (a finite but huge input can overflow)."""
+    def _check_outputs(self, time: float | None) -> None:
+        """Raise when an output is not finite after the step to ``time`` (None: after the
+        setup); a finite but huge input or parameter can overflow. One sum in the usual
+        case (a NaN or inf anywhere makes it so; a finite overflow is looked at closely)."""
         values = self.__dict__
-        names = self._lookups["real_outputs"]
         try:
-            total = sum(values[name] for name in names)
+            total = sum(self._output_values(values))
         except TypeError:
             total = float("nan")
         if math.isfinite(total):
             return
+        names = self._lookups["real_output_names"]
         bad = [name for name in names if not (isinstance(values[name], (int, float))
                                               and math.isfinite(values[name]))]
         if bad:
+            where = "initialisation" if time is None else f"the step to t = {time:.6g} s"
             raise FloatingPointError(f"{where} gave outputs that are not finite: "
                                      + ", ".join(f"{name} = {values[name]!r}" for name in bad))
 
@@ -426,9 +434,10 @@ def _build_lookups(ports: PortTable) -> dict:
             return port.effective_variability == "tunable" or not initialised
         return False
 
+    real_outputs = [p.name for p in ports if p.causality == "output" and p.type == "Real"]
     return {
         "set_before_init": [_setter_entry(p) if settable(p, False) else None for p in ports],
         "set_after_init": [_setter_entry(p) if settable(p, True) else None for p in ports],
         "get": {kind: [p.name if p.type == kind else None for p in ports] for kind in TYPES},
-        "real_outputs": [p.name for p in ports if p.causality == "output" and p.type == "Real"],
+        "real_output_names": real_outputs,
     }

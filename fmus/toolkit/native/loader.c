@@ -633,19 +633,17 @@ SETTER(fmi2SetString, fmi2String, 'S')
 FMI2_Export fmi2Status fmi2DoStep(fmi2Component c, fmi2Real t, fmi2Real h, fmi2Boolean noPrior)
 {
     ENTER(fmi2DoStep, STEP_COMPLETE);
-    char shown_t[32], shown_h[32];
-    number(t, shown_t, sizeof shown_t);
-    number(h, shown_h, sizeof shown_h);
+    char shown_t[32], shown_h[32], shown_time[32];
     if (!isfinite(t) || !isfinite(h) || !(h > 0.0)) {
         complain(in, fmi2Error, "fmi2DoStep: the communication point (%s s) must be finite and the step "
-                 "size (%s s) finite and positive", shown_t, shown_h);
+                 "size (%s s) finite and positive", number(t, shown_t, sizeof shown_t),
+                 number(h, shown_h, sizeof shown_h));
         return fmi2Error;
     }
     /* the master's clock and the FMU's agree to rounding (k h against a sum of h) */
     if (fabs(t - in->time) > 1e-9 * fmax(fabs(in->time), h)) {
-        char shown_time[32];
         complain(in, fmi2Error, "fmi2DoStep: communication point %s s differs from the FMU's time %s s",
-                 shown_t, number(in->time, shown_time, sizeof shown_time));
+                 number(t, shown_t, sizeof shown_t), number(in->time, shown_time, sizeof shown_time));
         return fmi2Error;
     }
     fmi2Status returned = wrapped(in->inner, t, h, noPrior);
