@@ -32,8 +32,9 @@ UNITS = ("Airframe", "Turbofan", "Turbojet", "FuelSystem", "Structure", "FlightC
 
 #: the default loading: 20 t payload and 25 t of fuel (100 t in all), as the Airframe's own
 DEFAULT_LOADING = {"airframe.payload_mass": 20000.0, "fuel.initial_fuel_mass": 25000.0}
-#: the default initial condition: the data file's cruise, 6-DOF
-CRUISE_START = {"airframe.equations_of_motion": 6, "airframe.initial_altitude": 11000.0,
+#: the default initial condition: the data file's cruise (6-DOF, the Airframe's default;
+#: only Real values, which every master sets: fmpy.ssp sets every parameter as a Real)
+CRUISE_START = {"airframe.initial_altitude": 11000.0,
                 "airframe.initial_airspeed": 230.15, "airframe.initial_flight_path_angle": 0.0,
                 "airframe.initial_bank_angle": 0.0, "airframe.initial_heading": 0.0}
 

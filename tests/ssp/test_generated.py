@@ -16,12 +16,16 @@ SSP_DIR = REPO / "ssp"
 
 
 def test_generated_archives_match_their_sources(tmp_path):
-    written = generate_all(SSP_DIR, out_dir=tmp_path)
-    assert sorted(path.name for path in written) == sorted(path.name for path in SSP_DIR.glob("*.ssp")), \
-        "ssp/*.ssp and ssp/src/*.toml differ: run `aerofmu ssp`"
+    from orchestrator.aircraft.systems import write_systems
+
+    written = generate_all(SSP_DIR, out_dir=tmp_path) + write_systems(tmp_path)
+    archives = [path for path in written if path.suffix == ".ssp"]
+    assert sorted(path.name for path in archives) == sorted(path.name for path in SSP_DIR.glob("*.ssp")), \
+        "ssp/*.ssp and their sources (ssp/src/*.toml, ssp/src/aircraft/) differ: run `aerofmu ssp`"
     for path in written:
-        assert path.read_bytes() == (SSP_DIR / path.name).read_bytes(), \
-            f"ssp/{path.name} is out of date with ssp/src/{path.stem}.toml or its units: run `aerofmu ssp`"
+        checked_in = SSP_DIR / path.relative_to(tmp_path)
+        assert path.read_bytes() == checked_in.read_bytes(), \
+            f"ssp/{path.relative_to(tmp_path)} is out of date with its source or its units: run `aerofmu ssp`"
 
 
 def test_embedded_fmus_do_not_depend_on_the_machine_that_wrote_them():
