@@ -308,7 +308,7 @@ def test_a_resume_refuses_another_fmu(aerofmu, saved_checkpoint, tmp_path):
         entries["modelDescription.xml"] = entries["modelDescription.xml"].replace(b'guid="{', b'guid="{0', 1)
         return entries
     other = with_fmu(tmp_path, other_guid, "other.ssp")
-    refused(aerofmu, r"component 'a' runs an FMU of guid \{0.*, the checkpoint's has guid \{1e84",
+    refused(aerofmu, r"component 'a' runs an FMU of guid \{0([0-9a-f]+)-.*, the checkpoint's has guid \{\1-",
             "run", other, "--no-progress", "--resume", saved_checkpoint)
 
 
