@@ -39,7 +39,7 @@ RECORDED = ["airframe.altitude", "airframe.true_airspeed", "airframe.north", "ai
             "airframe.load_factor", "airframe.dynamic_pressure", "fuel.fuel_mass", "fuel.fuel_burnt",
             "engine_*.net_thrust", "engine_*.fuel_flow", "engine_*.tsfc", "engine_*.shaft_speed*",
             "fcs.*", "structure.wing_tip_deflection_*", "structure.wing_twist_*",
-            "airframe.load_wing_*"]
+            "airframe.load_*"]
 
 
 @dataclass(frozen=True)
