@@ -67,14 +67,14 @@ class LinearAirframe:
 
 def linear_airframe() -> LinearAirframe:
     """The default airframe linearised at its default condition, 6-DOF."""
-    from ..airframe.analysis.modes import jacobian, reduced_6dof
+    from ..airframe.analysis.modes import _STEPS_6DOF, jacobian, reduced_6dof
     from ..airframe.default import default_trim
 
     model, solution = default_trim(6)
     speed = math.sqrt(sum(v * v for v in solution.state[:3]))
     function, to_reduced = reduced_6dof(model)
     x0 = to_reduced(solution.state)
-    a = jacobian(function, x0, (1e-3, 1e-3, 1e-3, 1e-6, 1e-6, 1e-6, 1e-6, 1e-6, 1e-6, 1e-2))
+    a = jacobian(function, x0, _STEPS_6DOF)   # the airframe's own linearisation steps
     trimmed = dict(delta_t=model.delta_t, xi=model.xi, zeta=model.zeta)
     columns = []
     for name, step in zip(CONTROLS, _CONTROL_STEPS):
