@@ -100,7 +100,7 @@ def diagnose(fmu: Path) -> tuple[list[str], bool]:
         lines.append("binary     aerofmu's native layer (FMI checks, finds Python itself) over pythonfmu's wrapper"
                      if native_layer else "binary     pythonfmu's bare wrapper: a native host needs "
                      "LD_PRELOAD=<libpython>, PYTHONHOME and PYTHONPATH set (rebuild it with aerofmu build)")
-        lines.append("recorded   the building interpreter's paths (used while they exist)" if recorded
+        lines.append("recorded   the building interpreter's paths (used when they still check out)" if recorded
                      else "recorded   no interpreter paths (found on this machine at instantiation)")
         glibc = _glibc()
         if glibc is not None and glibc < WRAPPER_GLIBC:

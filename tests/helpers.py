@@ -75,3 +75,19 @@ def run(instance, steps, start_time=0.0, inputs=None):
         instance.slave.doStep(start_time + k * h, h)
         history.append(instance.slave.getReal(outputs))
     return history
+
+
+def with_stale_python_record(fmu, target, missing="/nonexistent/venv/lib/python3.11/site-packages"):
+    """A copy of `fmu` whose recorded interpreter (resources/aerofmu_python.cfg) names a
+    packages folder that no longer exists, as after the building venv was removed."""
+    import zipfile
+
+    with zipfile.ZipFile(fmu) as source, zipfile.ZipFile(target, "w", zipfile.ZIP_DEFLATED) as copy:
+        for entry in source.infolist():
+            data = source.read(entry)
+            if entry.filename == "resources/aerofmu_python.cfg":
+                lines = [f"path={missing}" if line.startswith("path=") else line
+                         for line in data.decode().splitlines()]
+                data = ("\n".join(lines) + "\n").encode()
+            copy.writestr(entry, data)
+    return target

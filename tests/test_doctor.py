@@ -69,3 +69,48 @@ def test_a_file_that_is_not_an_fmu_is_refused_with_status_2(tmp_path, capsys, co
     status, out, err = doctor(path, capsys)
     assert status == 2 and not out
     assert err.startswith(f"aerofmu doctor: {path}: ") and err.count("\n") == 1
+
+
+# ------------------------------------------------------------ a stale record (issue 21)
+STALE = "/nonexistent/venv/lib/python3.11/site-packages"
+PYTHON_VARIABLES = ("AEROFMU_PYTHON", "AEROFMU_LIBPYTHON", "AEROFMU_PYTHONHOME", "AEROFMU_PYTHONPATH")
+
+
+@pytest.fixture
+def stale(built, tmp_path):
+    from helpers import with_stale_python_record
+
+    return with_stale_python_record(built("Oscillator"), tmp_path / "Oscillator.fmu", STALE)
+
+
+def test_a_stale_record_is_passed_over_for_python3_on_path(stale, capsys, monkeypatch):
+    # the venv the build recorded is gone: the record is checked like any candidate and
+    # the python3 on PATH is used, with the reason the record was not
+    monkeypatch.setenv("PATH", f"{VENV_BIN}:/usr/bin:/bin")
+    for name in PYTHON_VARIABLES:
+        monkeypatch.delenv(name, raising=False)
+    status, out, _ = doctor(stale, capsys)
+    assert status == 0, out
+    assert f"python     from={VENV_BIN}/python3 found on PATH; the interpreter recorded by the build " \
+           f"(resources/aerofmu_python.cfg) was not used: its packages folder {STALE} does not exist" in out
+
+
+def test_a_stale_record_without_other_python_cannot_run_and_says_why(stale, capsys, monkeypatch):
+    # doctor runs the loader's own checks: the verdict is the importers' (issue 21)
+    monkeypatch.setenv("PATH", "/nonexistent")
+    for name in PYTHON_VARIABLES:
+        monkeypatch.delenv(name, raising=False)
+    status, out, _ = doctor(stale, capsys)
+    assert status == 1, out
+    assert "python     cannot run: no Python interpreter found: put a python3" in out
+    assert f"was not used: its packages folder {STALE} does not exist" in out
+    assert "verdict    a native host here cannot run Oscillator.fmu (see above)" in out
+
+
+def test_aerofmu_python_beats_the_record(built, capsys, monkeypatch):
+    for name in PYTHON_VARIABLES:
+        monkeypatch.delenv(name, raising=False)
+    monkeypatch.setenv("AEROFMU_PYTHON", f"{VENV_BIN}/python3")
+    status, out, _ = doctor(built("Oscillator"), capsys)
+    assert status == 0, out
+    assert f"python     from=AEROFMU_PYTHON={VENV_BIN}/python3" in out

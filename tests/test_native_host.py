@@ -192,3 +192,21 @@ def test_an_interpreter_without_numpy_and_scipy_is_named(unrecorded, host, tmp_p
     done, _, _ = _run(host, unrecorded["Oscillator"], tmp_path, {"PATH": "/usr/bin:/bin"})
     assert done.returncode == 3
     assert f"the FMU needs numpy and scipy, but {bare} cannot import" in done.stderr
+
+
+# -------------------------------------------- a stale record (issue 21): checked, passed over
+def test_a_stale_record_falls_through_to_python3_on_path_or_names_itself(built, host, tmp_path):
+    from helpers import with_stale_python_record
+
+    missing = "/nonexistent/venv/lib/python3.11/site-packages"
+    stale = with_stale_python_record(built("Oscillator"), tmp_path / "Oscillator.fmu", missing)
+    done, _, _ = _run(host, stale, tmp_path / "found", {"PATH": f"{VENV_BIN}:/usr/bin:/bin"})
+    assert done.returncode == 0, done.stderr[-2000:]
+    done, _, _ = _run(host, stale, tmp_path / "none", {"PATH": "/nonexistent"})
+    assert done.returncode == 3   # fmi2Instantiate returned NULL: the loader's message, no crash
+    assert "no Python interpreter found" in done.stderr
+    assert f"was not used: its packages folder {missing} does not exist" in done.stderr
+    assert "ModuleNotFoundError" not in done.stderr
+    done, _, _ = _run(host, stale, tmp_path / "chosen", {"PATH": "/nonexistent",
+                                                          "AEROFMU_PYTHON": f"{VENV_BIN}/python3"})
+    assert done.returncode == 0, done.stderr[-2000:]

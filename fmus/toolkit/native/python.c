@@ -8,11 +8,15 @@
  *
  *   - in a Python host (Py_IsInitialized already in the process) nothing changes;
  *   - otherwise the interpreter is chosen (README, "Native hosts"): the AEROFMU_LIBPYTHON,
- *     AEROFMU_PYTHONHOME, AEROFMU_PYTHONPATH variables, else resources/aerofmu_python.cfg
- *     written by the build, else the python3 found on PATH (or named by AEROFMU_PYTHON),
- *     which is asked for its libpython, home and site-packages; whatever a partial setting
- *     leaves out is asked from the interpreter the setting implies. The FMU's requirements
- *     (numpy, scipy importable) are checked by that interpreter before anything is loaded;
+ *     AEROFMU_PYTHONHOME, AEROFMU_PYTHONPATH variables, else the interpreter AEROFMU_PYTHON
+ *     names, else resources/aerofmu_python.cfg written by the build (checked like any
+ *     candidate: its packages folders exist, its interpreter starts with the recorded home
+ *     and path and imports numpy and scipy; a stale record is passed over, with the reason
+ *     kept for the message), else the python3 found on PATH, which is asked for its
+ *     libpython, home and site-packages; whatever a partial setting leaves out is asked
+ *     from the interpreter the setting implies. The FMU's requirements (numpy, scipy
+ *     importable) are checked by that interpreter before anything is loaded; the probe
+ *     runs with its own environment (execve), never changing the host's;
  *   - libpython is loaded with RTLD_GLOBAL (so the interpreter's own extension modules
  *     resolve its symbols), PYTHONHOME and PYTHONPATH are set unless set, and the
  *     interpreter is started here, so that the wrapper never owns (and never finalises)
@@ -138,17 +142,60 @@ static void take(const char *line, const char *key, char *value, size_t size)
     if (strncmp(line, key, keylen) == 0) snprintf(value, size, "%s", line + keylen);
 }
 
-/* Run `python` on PROBE (with PYTHONHOME/PYTHONPATH as the process has them); 1 when
-   it answered. Runs a program, so only in a native host, once per process. */
-static int probe(const char *python, Probe *answer)
+extern char **environ;
+
+/* The host's environment with PYTHONHOME and PYTHONPATH replaced by `home` and `path`
+   (left out where empty and not set by the host): what the probed interpreter sees. The
+   host's own environment is never changed (no setenv in the host process). */
+static char **probe_environment(const char *home, const char *path)
+{
+    size_t count = 0;
+    while (environ && environ[count]) count++;
+    char **env = calloc(count + 3, sizeof *env);
+    if (!env) return NULL;
+    size_t used = 0;
+    for (size_t k = 0; k < count; k++) {
+        int is_home = strncmp(environ[k], "PYTHONHOME=", 11) == 0;
+        int is_path = strncmp(environ[k], "PYTHONPATH=", 11) == 0;
+        if ((is_home && home[0]) || (is_path && path[0])) continue;
+        env[used++] = environ[k];
+    }
+    char *own[2] = {NULL, NULL};
+    if (home[0] && asprintf(&own[0], "PYTHONHOME=%s", home) > 0) env[used++] = own[0];
+    if (path[0] && asprintf(&own[1], "PYTHONPATH=%s", path) > 0) env[used++] = own[1];
+    env[used] = NULL;
+    return env;
+}
+
+static void free_probe_environment(char **env, const char *home, const char *path)
+{
+    if (!env) return;
+    size_t count = 0;
+    while (env[count]) count++;
+    /* the strings this file made are the last one or two */
+    size_t made = (home[0] ? 1 : 0) + (path[0] ? 1 : 0);
+    for (size_t k = count - made; k < count; k++) free(env[k]);
+    free(env);
+}
+
+/* Run `python` on PROBE with PYTHONHOME/PYTHONPATH set to `home`/`path` where given (else
+   as the host has them); 1 when it answered. Runs a program, so only in a native host,
+   at most a few times per process. */
+static int probe(const char *python, const char *home, const char *path, Probe *answer)
 {
     int pipes[2];
     memset(answer, 0, sizeof *answer);
-    if (pipe(pipes) != 0) return 0;
+    char **env = probe_environment(home, path);
+    if (!env) return 0;
+    if (pipe(pipes) != 0) {
+        free_probe_environment(env, home, path);
+        return 0;
+    }
     pid_t child = fork();
     if (child < 0) {
         close(pipes[0]);
         close(pipes[1]);
+        free_probe_environment(env, home, path);
         return 0;
     }
     if (child == 0) {
@@ -156,9 +203,11 @@ static int probe(const char *python, Probe *answer)
         int null = open("/dev/null", O_WRONLY);
         if (null >= 0) dup2(null, 2);
         close(pipes[0]);
-        execl(python, python, "-c", PROBE, (char *)NULL);
+        char *const argv[] = {(char *)python, "-c", (char *)PROBE, NULL};
+        execve(python, argv, env);
         _exit(127);
     }
+    free_probe_environment(env, home, path);
     close(pipes[1]);
     FILE *out = fdopen(pipes[0], "r");
     char line[4 * PATH_MAX + 64];
@@ -178,16 +227,7 @@ static int probe(const char *python, Probe *answer)
 /* probe `python` with the home and path already chosen (so it reports on them) */
 static int ask(const char *python, const Settings *s, Probe *answer)
 {
-    char *saved_home = getenv("PYTHONHOME") ? strdup(getenv("PYTHONHOME")) : NULL;
-    char *saved_path = getenv("PYTHONPATH") ? strdup(getenv("PYTHONPATH")) : NULL;
-    if (s->home[0]) setenv("PYTHONHOME", s->home, 1);
-    if (s->path[0]) setenv("PYTHONPATH", s->path, 1);
-    int answered = probe(python, answer);
-    if (saved_home) setenv("PYTHONHOME", saved_home, 1); else unsetenv("PYTHONHOME");
-    if (saved_path) setenv("PYTHONPATH", saved_path, 1); else unsetenv("PYTHONPATH");
-    free(saved_home);
-    free(saved_path);
-    return answered;
+    return probe(python, s->home, s->path, answer);
 }
 
 static int same_file(const char *a, const char *b)
@@ -223,8 +263,59 @@ static void append(char *text, size_t size, const char *format, const char *valu
     if (used < size) snprintf(text + used, size - used, format, value);
 }
 
+/* Is the build's record usable as it stands? Its libpython and the interpreter beside it
+   exist, every site-packages folder it names exists, and that interpreter, run with the
+   recorded home and path, is the recorded library's and imports numpy and scipy. Else 0
+   with the reason in `why`. */
+static int record_is_usable(const Settings *recorded, char *why, size_t size)
+{
+    const char *source = "the interpreter recorded by the build (resources/aerofmu_python.cfg)";
+    char python[PATH_MAX];
+    if (!is_file(recorded->libpython)) {
+        snprintf(why, size, "%s was not used: its libpython %s does not exist", source, recorded->libpython);
+        return 0;
+    }
+    const char *entry = recorded->path;
+    while (entry && *entry) {
+        const char *end = strchr(entry, ':');
+        size_t length = end ? (size_t)(end - entry) : strlen(entry);
+        static const char suffix[] = "site-packages";
+        if (length >= sizeof suffix - 1 && strncmp(entry + length - (sizeof suffix - 1), suffix, sizeof suffix - 1) == 0) {
+            char folder[PATH_MAX];
+            struct stat st;
+            snprintf(folder, sizeof folder, "%.*s", (int)length, entry);
+            if (stat(folder, &st) != 0 || !S_ISDIR(st.st_mode)) {
+                snprintf(why, size, "%s was not used: its packages folder %s does not exist", source, folder);
+                return 0;
+            }
+        }
+        entry = end ? end + 1 : NULL;
+    }
+    if (!interpreter_of_library(recorded->libpython, python, sizeof python)) {
+        snprintf(why, size, "%s was not used: no interpreter beside its libpython %s", source, recorded->libpython);
+        return 0;
+    }
+    Probe answer;
+    if (!ask(python, recorded, &answer)) {
+        snprintf(why, size, "%s was not used: %s does not start with the recorded home %s", source, python,
+                 recorded->home);
+        return 0;
+    }
+    if (!same_file(answer.libpython, recorded->libpython)) {
+        snprintf(why, size, "%s was not used: %s is not the interpreter of %s", source, python, recorded->libpython);
+        return 0;
+    }
+    if (strcmp(answer.requirements, "ok") != 0) {
+        snprintf(why, size, "%s was not used: %s with the recorded packages cannot import %s", source, python,
+                 answer.requirements[0] ? answer.requirements : "numpy and scipy");
+        return 0;
+    }
+    return 1;
+}
+
 /* Fill in `s` (see the file comment); 1 when usable, else 0 with `why`. */
-static int choose_python(const char *resources, Settings *s, char *why, size_t size)
+static int choose_python_from(const char *resources, Settings *s, char *why, size_t size, char *stale,
+                              size_t stale_size)
 {
     const char *variables[3] = {"AEROFMU_LIBPYTHON", "AEROFMU_PYTHONHOME", "AEROFMU_PYTHONPATH"};
     char *fields[3] = {s->libpython, s->home, s->path};
@@ -239,17 +330,21 @@ static int choose_python(const char *resources, Settings *s, char *why, size_t s
             append(s->origin, sizeof s->origin, "%s ", variables[k]);
         }
     }
-    /* the build's record, only as a whole and only when its interpreter still exists */
-    if (!given) {
+    /* the build's record, only as a whole, when nothing is chosen explicitly, and checked
+       as any other candidate: a stale record (its venv removed, its interpreter gone or
+       without numpy and scipy) falls through to python3 on PATH, with the reason kept */
+    const char *chosen = getenv("AEROFMU_PYTHON");
+    if (!given && !(chosen && *chosen)) {
         Settings recorded;
         memset(&recorded, 0, sizeof recorded);
         if (config_value(resources, "libpython", recorded.libpython, sizeof recorded.libpython) &&
             config_value(resources, "home", recorded.home, sizeof recorded.home) &&
-            config_value(resources, "path", recorded.path, sizeof recorded.path) &&
-            is_file(recorded.libpython)) {
-            memcpy(s, &recorded, sizeof recorded);
-            snprintf(s->origin, sizeof s->origin, "resources/aerofmu_python.cfg (recorded by the build)");
-            return 1;
+            config_value(resources, "path", recorded.path, sizeof recorded.path)) {
+            if (record_is_usable(&recorded, stale, stale_size)) {
+                memcpy(s, &recorded, sizeof recorded);
+                snprintf(s->origin, sizeof s->origin, "resources/aerofmu_python.cfg (recorded by the build)");
+                return 1;
+            }
         }
     }
     /* the interpreter that fills in what is missing: AEROFMU_PYTHON, else python3 on PATH
@@ -258,7 +353,6 @@ static int choose_python(const char *resources, Settings *s, char *why, size_t s
     char python[PATH_MAX] = "";
     Probe answer;
     int answered = 0;
-    const char *chosen = getenv("AEROFMU_PYTHON");
     if (chosen && *chosen) {
         if (!on_path(chosen, python, sizeof python)) {
             snprintf(why, size, "AEROFMU_PYTHON=%s is not an executable Python interpreter", chosen);
@@ -309,6 +403,18 @@ static int choose_python(const char *resources, Settings *s, char *why, size_t s
         return 0;
     }
     return 1;
+}
+
+/* choose_python_from, with the reason a stale record was passed over added to a failure */
+static int choose_python(const char *resources, Settings *s, char *why, size_t size)
+{
+    char stale[1536] = "";
+    int usable = choose_python_from(resources, s, why, size, stale, sizeof stale);
+    if (stale[0]) {
+        if (usable) append(s->origin, sizeof s->origin, "; %s", stale);
+        else append(why, size, "; %s", stale);
+    }
+    return usable;
 }
 
 /* ------------------------------------------------------------------ starting Python */
