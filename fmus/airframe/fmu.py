@@ -194,7 +194,21 @@ class AirframeSlave(UnitSlave):
         if not self.payload_mass >= 0.0:
             problems.append(f"payload_mass {self.payload_mass:.6g} kg must not be negative")
         if not problems:
-            problems += self._mass_problems(self._total_mass_properties(self._aircraft()))
+            data = self._aircraft()
+            problems += self._weight_problems(data.zero_fuel().mass, self.fuel_mass)
+            problems += self._mass_problems(self._total_mass_properties(data))
+        return problems
+
+    def _weight_problems(self, zero_fuel: float, fuel: float) -> list[str]:
+        """The data's weight limits (``[airframe.weights]``): zero-fuel and take-off mass."""
+        problems = []
+        if zero_fuel > self.max_zero_fuel_mass:
+            problems.append(f"zero-fuel mass {zero_fuel:.0f} kg (empty_mass + payload_mass) "
+                            f"exceeds max_zero_fuel_mass {self.max_zero_fuel_mass:.0f} kg")
+        if zero_fuel + fuel > self.max_takeoff_mass:
+            problems.append(f"total mass {zero_fuel + fuel:.0f} kg (zero-fuel {zero_fuel:.0f} kg "
+                            f"+ fuel {fuel:.0f} kg) exceeds max_takeoff_mass "
+                            f"{self.max_takeoff_mass:.0f} kg")
         return problems
 
     def _mass_problems(self, mp: MassProperties) -> list[str]:
@@ -280,7 +294,7 @@ class AirframeSlave(UnitSlave):
                             f"({isa.ALTITUDE_MAX:.0f} m)")
         if not math.isfinite(sum(state)):   # a NaN or inf anywhere makes the sum so
             raise StepError("the equations of motion diverged (non-finite state)")
-        speed = state[0] if self._dof == 4 else math.sqrt(state[0] ** 2 + state[1] ** 2 + state[2] ** 2)
+        speed = state[0] if self._dof == 4 else math.hypot(state[0], state[1], state[2])
         if speed >= _SLOWEST_SOUND and speed >= isa.atmosphere(altitude)[3]:
             raise StepError(f"Mach {speed / isa.atmosphere(altitude)[3]:.3f}: the airframe model "
                             "is subsonic only")

@@ -117,8 +117,10 @@ class FuelSystemSlave(UnitSlave):
                     problems.append(f"initial_tank_{tank.name}_mass {mass:.1f} kg exceeds tank "
                                     f"{tank.name}'s {rho * tank.capacity:.1f} kg at {rho:.1f} kg/m3")
         elif self.initial_fuel_mass > capacity * (1.0 + 1e-9):
+            volume = sum(t.capacity for t in _TANKS)
             problems.append(f"initial_fuel_mass {self.initial_fuel_mass:.1f} kg exceeds the "
-                            f"tanks' {capacity:.1f} kg at {rho:.1f} kg/m3")
+                            f"fuel capacity, {volume:.2f} m3 of tanks: {capacity:.1f} kg at "
+                            f"{rho:.1f} kg/m3")
         return problems
 
     def setup(self):
@@ -155,23 +157,25 @@ class FuelSystemSlave(UnitSlave):
         self._build_model()
 
     def step(self, current_time, step_size):
-        requests = [self.fuel_demand_1 * step_size, self.fuel_demand_2 * step_size]
+        # no flow passes a shut valve: the demand reaches the tanks through it
+        valves = (self.feed_valve_1, self.feed_valve_2)
+        requests = [self.fuel_demand_1 * step_size * valves[0],
+                    self.fuel_demand_2 * step_size * valves[1]]
         system = self._system
         system.masses = self._masses
         delivered = system.draw(requests, self.crossfeed)
         self._burnt += sum(delivered)
         supply = system.supply(requests, delivered, self.crossfeed)
-        # the demand is what the engine burnt (delivered in full, so mass is conserved); a
-        # valve passes its share of what the tanks can deliver from now on: shut, it starves
-        self.fuel_supply_1 = supply[0] * self.feed_valve_1
-        self.fuel_supply_2 = supply[1] * self.feed_valve_2
+        # the fraction of the demand delivered: a valve passes its share, shut it starves
+        self.fuel_supply_1 = supply[0] * valves[0]
+        self.fuel_supply_2 = supply[1] * valves[1]
         self._up = list(self._direction())
         self._publish()
 
     def _direction(self) -> tuple[float, float, float]:
         """Unit vector along the specific force; in free fall the last one, warned once."""
         fx, fy, fz = self.accel_x, self.accel_y, self.accel_z
-        norm = math.sqrt(fx * fx + fy * fy + fz * fz)
+        norm = math.hypot(fx, fy, fz)   # no overflow of the squares
         if norm < FREE_FALL:
             self._warn_once("free fall", f"specific force {norm:.3g} m/s2 (free fall): the fuel "
                             "keeps its last surface")

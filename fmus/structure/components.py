@@ -7,7 +7,8 @@ torsion, hinge rotation, ...: rotations or translations about/along its own axes
 stiffness each (6.39). Its mass, CG (from the datum, own axes) and inertia about the CG
 (own axes) make its inertia matrix (``inertia.component_inertia``).
 
-The root has no elastic freedom; ``root_freedoms`` lists its rigid-body freedoms (all six
+The root has no elastic freedom, and no position or rotations (its datum and axes are the
+structure's; a file giving them is refused); ``root_freedoms`` lists its rigid-body freedoms (all six
 for a free aircraft, ``["z", "pitch"]`` for the book's Figure 6.2, none for a clamped
 root). Loads name the input that drives them and a point (root axes) on a component;
 outputs name a point and a direction. A data file (TOML, ``fmus/data/structures/``):
@@ -314,6 +315,11 @@ def _tree_order(components: list[Component]) -> list[Component]:
     if roots[0].elastic:
         raise StructureDataError(f"component '{roots[0].name}': the root body is rigid; "
                                  "it has no elastic DOFs")
+    if roots[0].rotations or any(roots[0].position):
+        # its datum and axes are the structure's reference axes (poses, couplings)
+        raise StructureDataError(f"component '{roots[0].name}': the root body's datum and axes "
+                                 "are the structure's axes; give it no position or rotations "
+                                 "(place its CG and inertia in those axes)")
     for c in components:
         if c.parent is not None and c.parent not in by_name:
             raise StructureDataError(f"component '{c.name}': parent '{c.parent}' is not defined")

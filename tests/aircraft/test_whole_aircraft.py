@@ -90,9 +90,21 @@ def test_a_trimmed_start_shows_no_transient_with_the_controls_fixed(systems, eng
 def test_a_loading_the_engines_cannot_carry_is_refused_before_the_run(aircraft_fmus):
     system = aircraft_system("turbofan", aircraft_fmus)
     with pytest.raises(TrimError, match=r"engine_1: the trim needs \d+ N per engine, more than its maximum"):
-        started_system(system, {"airframe.payload_mass": 60000.0})
+        # the weight limits lifted, so the engines' limit is what refuses it
+        started_system(system, {"airframe.payload_mass": 60000.0,
+                                "airframe.max_zero_fuel_mass": 2e5, "airframe.max_takeoff_mass": 2e5})
     with pytest.raises(TrimError, match="fuel.initial_fuel_mass 0 kg"):
         started_system(system, {"fuel.initial_fuel_mass": 0.0})
+
+
+def test_a_loading_beyond_the_weight_limits_is_refused_before_the_run_naming_it(aircraft_fmus):
+    system = aircraft_system("turbofan", aircraft_fmus)
+    with pytest.raises(TrimError, match="exceeds max_takeoff_mass 112000 kg"):
+        started_system(system, {"fuel.initial_fuel_mass": 39000.0})
+    with pytest.raises(TrimError, match="exceeds max_zero_fuel_mass 80000 kg"):
+        started_system(system, {"airframe.payload_mass": 26000.0, "fuel.initial_fuel_mass": 5000.0})
+    with pytest.raises(TrimError, match="exceeds the fuel capacity, 49.23 m3"):
+        started_system(system, {"airframe.payload_mass": 0.0, "fuel.initial_fuel_mass": 40000.0})
 
 
 def test_a_condition_beyond_stall_is_refused_before_the_run_naming_the_limit(aircraft_fmus):

@@ -186,6 +186,26 @@ def test_a_cg_outside_the_envelope_is_refused_at_initialisation(built):
     assert any("CG x" in e and "outside the envelope" in e for e in errors), errors
 
 
+def test_weights_beyond_the_aircraft_s_limits_are_refused_naming_the_limit(built):
+    # full fuel (49.23 m3 of Jet A-1 at 804 kg/m3: 39 584 kg) on the 75 t zero-fuel
+    # aircraft is 114.6 t, above the 112 t maximum take-off mass
+    errors = _initialisation_refused(built, 6, fuel_mass=39584.0)
+    assert any("total mass 114584 kg" in e and "max_takeoff_mass 112000 kg" in e
+               for e in errors), errors
+    # 30 t of payload: 85 t zero-fuel mass, above its 80 t limit (and with 25 t fuel 110 t)
+    errors = _initialisation_refused(built, 6, payload_mass=30000.0)
+    assert any("zero-fuel mass 85000 kg" in e and "max_zero_fuel_mass 80000 kg" in e
+               for e in errors), errors
+    assert not any("max_takeoff_mass" in e for e in errors), errors
+
+
+def test_the_weight_limits_are_ordered_so_every_accepted_loading_can_land():
+    from fmus.airframe.aircraft import load_aircraft
+    v = load_aircraft().values
+    assert v["empty_mass"] + v["payload_mass"] <= v["max_zero_fuel_mass"]
+    assert v["max_zero_fuel_mass"] < v["max_landing_mass"] < v["max_takeoff_mass"]
+
+
 def test_a_cg_leaving_the_envelope_in_flight_ends_the_run(built):
     instance = started(built, 4)
     fly(instance, 0.2)

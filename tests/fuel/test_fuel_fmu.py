@@ -180,16 +180,32 @@ def test_consistency_specific_force_starts_at_the_airframes_default_trim(built):
     assert starts == pytest.approx(trimmed, abs=1e-5)
 
 
-def test_a_shut_feed_valve_starves_its_engine_and_the_fuel_it_was_given_is_still_counted(built):
+def test_a_shut_feed_valve_passes_no_flow_while_the_demand_is_held(built):
     instance = started(built)
     start = instance.get("fuel_mass")[0]
     steps(instance, 5, inputs={"fuel_demand_1": 1.0, "fuel_demand_2": 1.0, "feed_valve_1": 0.0})
     supply_1, supply_2, mass, burnt = instance.get("fuel_supply_1", "fuel_supply_2", "fuel_mass",
                                                     "fuel_burnt")
     assert (supply_1, supply_2) == (0.0, 1.0)
-    # the demands are what the engines burnt over those steps: delivered in full
-    assert burnt == pytest.approx(5 * H * 2.0, rel=1e-12)
+    # engine 1's held demand does not pass its shut valve: only engine 2's 1 kg/s leaves
+    assert burnt == pytest.approx(5 * H * 1.0, rel=1e-12)
     assert start - mass == pytest.approx(burnt, rel=1e-9)
     steps(instance, 1, start=5 * H, inputs={"feed_valve_1": 1.0})
     assert instance.get("fuel_supply_1")[0] == 1.0          # open again: it can relight
+    assert instance.get("fuel_burnt")[0] == pytest.approx(burnt + H * 2.0, rel=1e-12)
     instance.free()
+
+
+@pytest.mark.parametrize("precomputed", [True, False])
+def test_a_specific_force_beyond_the_squares_range_keeps_its_direction(built, precomputed):
+    # |f| = 1.3e154 overflows f.f; the fuel plane depends on the direction only
+    pitch, g = 0.2, 9.80665
+    results = []
+    for scale in (1.0, 1e160):
+        instance = started(built, {"precomputed": precomputed}, fuel_demand_1=0.0,
+                           fuel_demand_2=0.0)
+        steps(instance, 1, 0.0, dict(accel_x=scale * g * math.sin(pitch),
+                                     accel_z=-scale * g * math.cos(pitch)))
+        results.append(instance.get(*MASS_PORTS))
+        instance.free()
+    assert results[1] == pytest.approx(results[0], rel=1e-12, abs=1e-9)

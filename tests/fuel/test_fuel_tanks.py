@@ -190,3 +190,15 @@ def test_names_defaults_and_the_data_volumes():
     # the ceilings were set for 2.5 m3 in the 24-gon (the data file's comment)
     assert tanks["t4"].capacity == pytest.approx(2.5, abs=2e-4)
     assert tanks["t5"].capacity == pytest.approx(2.5, abs=2e-4)
+
+
+def test_the_fuel_capacity_of_the_data_is_the_tank_geometry_s_volume():
+    # one source of truth: the geometry; the data's capacity and its stated volumes
+    # (the [fuel] comment: 9.85, 12.93, 4.26, 2.50 m3) are the geometry's to 0.005 m3
+    tanks = load_tanks()
+    fuel = tomllib.loads(DATA_FILE.read_text())["fuel"]
+    assert fuel["capacity"] == pytest.approx(sum(t.capacity for t in tanks.values()), abs=0.005)
+    stated = {"t1": 9.85, "t2l": 12.93, "t2r": 12.93, "t3l": 4.26, "t3r": 4.26, "t4": 2.50,
+              "t5": 2.50}
+    assert {n: t.capacity for n, t in tanks.items()} == pytest.approx(stated, abs=0.005)
+    assert sum(stated.values()) == pytest.approx(fuel["capacity"], abs=0.005)

@@ -78,6 +78,10 @@ def test_mass_data_not_positive_definite_is_refused_naming_the_component(change)
     (lambda d: d["component"][1].update(elastic=[]), "at least one elastic DOF"),
     (lambda d: d["load"][0].update(component="Z9"), "load of input 'load_wing_stbd_fz'"),
     (lambda d: d.update(root_freedoms=["z", "twist"]), "root_freedoms"),
+    # the root's datum and axes are the structure's: a rotation or offset there would be
+    # silently ignored by the poses and couplings, so it is refused
+    (lambda d: d["component"][0].update(rotations=[["z", 0.1]]), "'rigid_body'.*no position or rotations"),
+    (lambda d: d["component"][0].update(position=[0.5, 0.0, 0.0]), "'rigid_body'.*no position or rotations"),
 ])
 def test_broken_trees_are_refused_with_the_element_named(edit, message):
     document = copy.deepcopy(_document())
