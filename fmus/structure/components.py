@@ -25,6 +25,7 @@ outputs name a point and a direction. A data file (TOML, ``fmus/data/structures/
     elastic = [{ name = "bending", axis = "rx", stiffness = 1e8 }]  # N.m/rad (r*) or N/m (d*)
     [[load]]   input = "load_wing_stbd_fz"; component = "W1"; point = [..]; force = [0, 0, 1]
     [[output]] name = "wing_twist_stbd"; component = "W2"; point = [..]; rotation = [..]
+    [[tank]]   name = "t2r"; component = "W1"; point = [..]; inertia_per_kg = [..]  # its fuel
 """
 
 from __future__ import annotations
@@ -108,6 +109,18 @@ class PointOutput:
 
 
 @dataclass(frozen=True)
+class TankPoint:
+    """Where the fuel of tank ``name`` sits: a rigid body at ``point`` (root axes: the tank's
+    centroid) carried by ``component``, with ``inertia_per_kg`` (m2: the tank's inertia
+    about its centroid, root axes, per kg of fuel filling it uniformly; 6.79 order)."""
+
+    name: str
+    component: str
+    point: tuple[float, float, float]
+    inertia_per_kg: tuple[float, float, float, float, float, float] = (0.0,) * 6
+
+
+@dataclass(frozen=True)
 class Structure:
     """Components ordered parents first (the root is ``components[0]``)."""
 
@@ -116,6 +129,7 @@ class Structure:
     components: tuple[Component, ...]
     loads: tuple[PointLoad, ...] = ()
     outputs: tuple[PointOutput, ...] = ()
+    tanks: tuple[TankPoint, ...] = ()
     description: str = ""
     source: str = ""
     _index: dict = field(default_factory=dict, compare=False, repr=False)
@@ -212,8 +226,11 @@ def structure_from_dict(document: dict, source: str = "") -> Structure:
     names = {c.name for c in ordered}
     loads = tuple(_load(entry, names) for entry in document.get("load", []))
     outputs = tuple(_output(entry, names) for entry in document.get("output", []))
+    tanks = tuple(_tank(entry, names) for entry in document.get("tank", []))
+    if len({t.name for t in tanks}) != len(tanks):
+        raise StructureDataError(f"tanks {[t.name for t in tanks]}: a tank is placed twice")
     return Structure(str(document.get("name", Path(source).stem)), freedoms, tuple(ordered),
-                     loads, outputs, str(document.get("description", "")), source)
+                     loads, outputs, tanks, str(document.get("description", "")), source)
 
 
 def _vector(entry, key, where, default=None) -> tuple[float, float, float]:
@@ -354,3 +371,19 @@ def _output(entry: dict, names: set[str]) -> PointOutput:
     return PointOutput(str(entry.get("name", "")), component, _vector(entry, "point", where),
                        _vector(entry, "translation", where, (0.0, 0.0, 0.0)),
                        _vector(entry, "rotation", where, (0.0, 0.0, 0.0)))
+
+
+def _tank(entry: dict, names: set[str]) -> TankPoint:
+    where = f"tank '{entry.get('name', '')}'"
+    component = entry.get("component")
+    if not entry.get("name"):
+        raise StructureDataError("a tank has no name")
+    if component not in names:
+        raise StructureDataError(f"{where}: component {component!r} is not defined")
+    inertia = entry.get("inertia_per_kg", (0.0,) * 6)
+    if (len(inertia) != 6 or not all(isinstance(v, (int, float)) and math.isfinite(v)
+                                     for v in inertia) or min(inertia[:3]) < 0.0):
+        raise StructureDataError(f"{where}: 'inertia_per_kg' must be six finite numbers "
+                                 "[ixx, iyy, izz, ixy, ixz, iyz] (m2), the moments not negative")
+    return TankPoint(str(entry["name"]), component, _vector(entry, "point", where),
+                     tuple(float(v) for v in inertia))

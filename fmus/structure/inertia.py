@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..common.mass_properties import MassProperties
 from .components import ROOT_FREEDOMS, Component, Structure
 from .transformations import transformation
 
@@ -79,3 +80,16 @@ def point_transformation(structure: Structure, component: str, point, couplings=
     back = np.zeros((6, 6))
     back[:3, :3] = back[3:, 3:] = rot.T
     return back @ transformation(offset) @ couplings[k]
+
+
+def added_inertia(structure: Structure, component: str, body: MassProperties, couplings=None,
+                  poses=None) -> np.ndarray:
+    """N x N: the generalised inertia of a rigid ``body`` (mass, CG and inertia about it in
+    root axes) carried by ``component``: ``P^T diag(m I, J) P`` with P the displacements
+    at its CG (the form of 6.29 and 6.41: its kinetic energy in dq). A point mass (the
+    fuel of a tank) has J = 0 and adds ``m P_d^T P_d``, P_d the translation rows."""
+    p = point_transformation(structure, component, body.cg, couplings, poses)
+    inertia = np.zeros((6, 6))
+    inertia[:3, :3] = body.mass * np.eye(3)
+    inertia[3:, 3:] = body.tensor()
+    return p.T @ inertia @ p

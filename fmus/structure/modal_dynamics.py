@@ -25,6 +25,7 @@ s = (u_1..u_r, u'_1..u'_r), K formed once per step size.
 
 from __future__ import annotations
 
+import copy
 from dataclasses import dataclass
 
 import numpy as np
@@ -53,11 +54,11 @@ class ModalModel:
     inputs: tuple[str, ...] = ()
     outputs: tuple[str, ...] = ()
     acceleration_outputs: tuple[str, ...] = ()
+    #: N x N inertia carried by the structure beyond its components (fuel, payload)
+    added_mass: np.ndarray | None = None
 
     def __post_init__(self):
         s = self.structure
-        self.mass, self.stiffness, self.modes = structure_modes(s, self.damping_ratio)
-        self.omega, self.shapes = self.modes.retained(self.retained)
         couplings = coupling_matrices(s)
         poses = s.poses()
         loads = np.zeros((s.dof_count, len(self.inputs)))
@@ -67,7 +68,6 @@ class ModalModel:
                 loads[:, self.inputs.index(load.input)] += p.T @ np.concatenate(
                     [load.force, load.moment])
         self.generalised_forces = loads                   #: B: Q = B x (N x inputs)
-        self.modal_forces = self.shapes.T @ loads          #: V_r^T B (r x inputs)
         by_name = {o.name: o for o in s.outputs}
         self.output_rows = np.zeros((len(self.outputs), s.dof_count))
         for k, name in enumerate(self.outputs):
@@ -81,9 +81,33 @@ class ModalModel:
                 o = by_name[name]
                 p = point_transformation(s, o.component, o.point, couplings, poses)
                 self.acceleration_rows[k] = np.concatenate([o.translation, o.rotation]) @ p
+        self._form_modes()
+
+    def _form_modes(self):
+        """Modes of the mass distribution and the modal matrices that follow from them."""
+        self.mass, self.stiffness, self.modes = structure_modes(self.structure, self.damping_ratio,
+                                                                self.added_mass)
+        self.omega, self.shapes = self.modes.retained(self.retained)
+        self.modal_forces = self.shapes.T @ self.generalised_forces      #: V_r^T B (r x inputs)
         self.modal_outputs = self.output_rows @ self.shapes              #: C V_r
         self.modal_accelerations = self.acceleration_rows @ self.shapes
         self._steps: dict[float, np.ndarray] = {}
+
+    def remassed(self, added_mass: np.ndarray) -> "ModalModel":
+        """The same structure, loads and outputs with another added mass: new modes (the
+        load and output geometry is kept, not recomputed)."""
+        model = copy.copy(self)
+        model.added_mass = added_mass
+        model._form_modes()
+        return model
+
+    def carried_state(self, state, old: "ModalModel") -> np.ndarray:
+        """This model's (u, u') for the physical deflections and rates of ``state`` in the
+        ``old`` model: u = V_r^T M dq (V^T M V = I), dq = V_old u_old."""
+        r_old, r = old.retained, self.retained
+        state = np.asarray(state)
+        project = self.shapes.T @ self.mass @ old.shapes
+        return np.concatenate([project @ state[:r_old], project @ state[r_old:]])
 
     @property
     def frequencies_hz(self) -> np.ndarray:

@@ -95,9 +95,12 @@ def normal_modes(mass: np.ndarray, stiff: np.ndarray, rigid_count: int,
     return NormalModes(omega2, shapes, rigid_count, modal_mass, modal_stiffness, damping_ratio)
 
 
-def structure_modes(structure: Structure, damping_ratio: float = DEFAULT_DAMPING_RATIO):
-    """(M, E, modes) of a structure."""
+def structure_modes(structure: Structure, damping_ratio: float = DEFAULT_DAMPING_RATIO,
+                    added_mass: np.ndarray | None = None):
+    """(M, E, modes) of a structure, with ``added_mass`` (N x N: fuel, payload) in M."""
     m = generalised_inertia(structure)
+    if added_mass is not None:
+        m = m + added_mass
     e = stiffness(structure)
     return m, e, normal_modes(m, e, structure.rigid_count, damping_ratio)
 

@@ -351,6 +351,28 @@ def loads_and_outputs(key, wing, values, entries):
     return loads, outputs
 
 
+def tank_points(key):
+    """Where each fuel tank's contents sit (``[[tank]]``): its centroid and its inertia per
+    kg of fuel filling it uniformly (the fuel tanks' geometry, ``fmus/fuel/tanks.py``, Eqs
+    6.74-6.76 of its solid) on the component holding it: the centre tank on the
+    rigid body, the inner and outer wing tanks on the inboard and outboard wings (one wing
+    per side in the 5-component model), the fuselage tanks on the forward and aft fuselage
+    (the rigid body where the fuselage is part of it)."""
+    from ..fuel.tanks import load_tanks
+    from ..fuel.tetrahedra import polyhedron as solid
+
+    split, fuselage = key != "wing_fuselage_5", key == "aircraft_18"
+    holders = {"t1": "rigid_body", "t2r": "W1", "t2l": "W3" if split else "W2",
+               "t3r": "W2" if split else "W1", "t3l": "W4" if split else "W2",
+               "t4": "F" if fuselage else "rigid_body", "t5": "A" if fuselage else "rigid_body"}
+    points = []
+    for name, tank in load_tanks(DATA).items():
+        volume = solid(tank.shape.vertices, tank.shape.faces)   # unit density: m = V
+        points.append(dict(name=name, component=holders[name], point=list(volume.cg),
+                           inertia_per_kg=[v / volume.mass for v in volume[4:]]))
+    return points
+
+
 def _toml_value(value):
     if isinstance(value, str):
         return '"' + value.replace('"', '\\"') + '"'
@@ -369,7 +391,7 @@ def toml_text(document, header):
     for key, value in document.items():
         if not isinstance(value, list) or not value or not isinstance(value[0], dict):
             lines.append(f"{key} = {_toml_value(value)}")
-    for table in ("component", "load", "output"):
+    for table in ("component", "load", "output", "tank"):
         for entry in document.get(table, []):
             lines += ["", f"[[{table}]]"]
             for key, value in entry.items():
@@ -402,7 +424,8 @@ def write_all(folder: Path = STRUCTURES) -> dict:
         report[key] = tuned(entries, doc["structure"])
         loads, outputs = loads_and_outputs(key, Wing(), values, entries)
         document = _structure(entries, None, {"name": key, "description": FIGURES[key],
-                                              "load": loads, "output": outputs})
+                                              "load": loads, "output": outputs,
+                                              "tank": tank_points(key)})
         document = {"name": key, "description": FIGURES[key], **document}
         header = (f"{key}: the default transport as the book's {FIGURES[key]}.\n"
                   "Written by `python -m fmus.structure.sizing` from fmus/data/generic_transport.toml"

@@ -71,12 +71,23 @@ def started_system(system: System, loading: dict | None = None, start: dict | No
     """A copy of ``system`` whose component parameters hold the loading, the initial
     condition and the trimmed start computed for them."""
     values = {**DEFAULT_LOADING, **(loading or {}), **CRUISE_START, **(start or {})}
+    values = with_structure_payload(system, values)
     trimmed = trimmed_start(system, values)
     result = copy.deepcopy(system)
     for name, value in {**values, **trimmed.parameters()}.items():
         component, parameter = result.split(name)
         result.components[component].parameters[parameter] = value
     return result
+
+
+def with_structure_payload(system: System, values: dict) -> dict:
+    """The loading with the structure carrying the Airframe's payload (the same parameter
+    names: one mass budget), where the system has a structure that takes them."""
+    if "structure" not in system.components:
+        return values
+    payload = {f"structure.{name.split('.', 1)[1]}": value for name, value in values.items()
+               if name.startswith("airframe.payload_")}
+    return {**payload, **values}
 
 
 def write_systems(ssp_dir: Path = SSP_DIR, fmu_dir: Path | None = None) -> list[Path]:

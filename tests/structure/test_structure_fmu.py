@@ -9,8 +9,6 @@ import pytest
 from fmpy.fmi1 import FMICallException
 
 from fmus.structure import fmu as structure_fmu
-from fmus.structure.components import load_structure
-from fmus.structure.modal_dynamics import ModalModel
 from helpers import new_instance, refused_at_initialisation, refused_at_set
 
 LOADS = structure_fmu._INPUTS
@@ -60,7 +58,7 @@ def test_starts_in_static_equilibrium_without_a_jolt(built):
 
 
 def test_outputs_follow_the_physics_model_under_a_gust_load(built):
-    model = ModalModel(load_structure("aircraft_18"), 20, 0.01, LOADS, OUTPUTS, ("pilot_accel_z",))
+    model = structure_fmu.loaded_model(18, 20, 0.01)   # the start loading: payload, fuel
     instance = started(built)
     x = np.array(instance.get(*LOADS))
     state = model.static_state(x)
@@ -89,9 +87,10 @@ def test_outputs_follow_the_physics_model_under_a_gust_load(built):
 def test_mode_frequencies_are_the_model_s_and_start_with_wing_bending(built):
     instance = started(built)
     frequencies = instance.get(*(f"mode_frequency_{k}" for k in range(1, 21)))
-    model = ModalModel(load_structure("aircraft_18"), 20)
+    model = structure_fmu.loaded_model(18, 20, 0.01)
     assert frequencies == pytest.approx(list(model.frequencies_hz), rel=1e-12)
-    assert frequencies[0] == pytest.approx(1.8, rel=0.01)
+    # with the start's 20 t payload and 25 t fuel (1.8 Hz empty: the sizing's target)
+    assert frequencies[0] == pytest.approx(1.32, abs=0.01)
     instance.free()
     fewer = started(built, retained_modes=4, components=9)
     values = fewer.get(*(f"mode_frequency_{k}" for k in range(1, 21)),
