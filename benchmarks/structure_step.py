@@ -61,15 +61,37 @@ def time_cycle(fmu: Path, steps: int, repeats: int, with_step: bool = True):
     return cpu, wall, len(outputs)
 
 
+def time_recompute(fmu: Path, count: int):
+    """CPU per doStep that recomputes the modes: tank t2r's fuel moved by 300 kg (beyond
+    the 250 kg mode_update_mass) before every step, against the same steps without."""
+    instance = FmuInstance(fmu, "remodes")
+    instance.initialize()
+    slave = instance.slave
+    tank = instance.vr("tank_t2r_mass")
+    full = instance.get("tank_t2r_mass")[0]
+    costs = {}
+    for label, change in (("recompute", 300.0), ("same fuel", 0.0)):
+        t, start = 0.0, time.process_time()
+        for k in range(count):
+            slave.setReal(tank, [full - change * (k % 2)])
+            slave.doStep(t, STEP)
+            t += STEP
+        costs[label] = (time.process_time() - start) / count * 1e6
+    instance.free()
+    return costs["recompute"] - costs["same fuel"]
+
+
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--steps", type=int, default=5000)
     parser.add_argument("--repeats", type=int, default=5)
+    parser.add_argument("--recomputes", type=int, default=40)
     args = parser.parse_args()
     with tempfile.TemporaryDirectory() as folder:
         fmu = Path(build_fmu("fmus.structure.fmu:StructureSlave", folder))
         cpu, wall, count = time_cycle(fmu, args.steps, args.repeats)
         bare_cpu, bare_wall, _ = time_cycle(fmu, args.steps, args.repeats, with_step=False)
+        recompute = time_recompute(fmu, args.recomputes)
     best = min(cpu)
     print(f"Structure.fmu (aircraft_18, 20 retained modes) at h = {STEP * 1000:.0f} ms, "
           f"{args.steps} steps x {args.repeats} repeats; set 8 inputs, doStep, get {count} outputs")
@@ -82,6 +104,11 @@ def main() -> int:
           f"{min(bare_wall):>11.1f}{statistics.median(bare_wall):>13.1f}")
     print("* without doStep, reading outputs after setting inputs recomputes pilot_accel_z "
           "(direct feedthrough), so this row is not the bare fmpy overhead")
+    # at the cruise burn (0.9 kg/s in all) 250 kg of fuel move every 278 s = 13 900 steps
+    between = 250.0 / 0.9 / STEP
+    print(f"mode recompute (fuel moved beyond mode_update_mass 250 kg): {recompute / 1000:.1f} ms "
+          f"CPU each; at the cruise burn one per {between:.0f} steps: "
+          f"{recompute / between:.2f} us per step on average")
     return int(best > TARGET_US)
 
 

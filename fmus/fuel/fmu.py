@@ -90,6 +90,8 @@ def _ports() -> PortTable:
         Output("fuel_volume", "m3", "total fuel volume"),
         Output("fuel_density", "kg/m3", "fuel density"),
         Output("fuel_burnt", "kg", "fuel delivered to the engines since the start"),
+        Output("fuel_vented", "kg", "fuel vented overboard since the start (expanded beyond "
+               "its tank's volume by a temperature rise)"),
     ]
     rows += [Output(f"tank_{n}_mass", "kg", f"fuel mass in tank {n}") for n in _NAMES]
     return PortTable(*rows)
@@ -102,7 +104,7 @@ class FuelSystemSlave(UnitSlave):
     role = "FuelSystem"
     ports = _ports()
     bundle_data = ("data/generic_transport.toml", "fuel/generated")
-    state_attributes = ("_masses", "_burnt", "_up", "_warned")
+    state_attributes = ("_masses", "_burnt", "_vented", "_up", "_warned")
     #: the setup's fuel plane and density come from the start inputs
     setup_inputs = ("accel_x", "accel_y", "accel_z", "fuel_temperature")
 
@@ -131,9 +133,8 @@ class FuelSystemSlave(UnitSlave):
         else:
             self._system.fill(self.initial_fuel_mass, rho)
         self._masses = self._system.masses
-        self._burnt = 0.0
+        self._burnt = self._vented = 0.0
         self._warned = []
-        self._checked_density = None
         self._up = list(_FORCE)
         self._up = list(self._direction())
         self.fuel_supply_1 = float(self._system.can_feed(1, self.crossfeed))
@@ -169,8 +170,23 @@ class FuelSystemSlave(UnitSlave):
         # the fraction of the demand delivered: a valve passes its share, shut it starves
         self.fuel_supply_1 = supply[0] * valves[0]
         self.fuel_supply_2 = supply[1] * valves[1]
+        self._vent()
         self._up = list(self._direction())
         self._publish()
+
+    def _vent(self):
+        """Fuel expanded beyond a tank's volume (a temperature rise) leaves through the vent:
+        the tank holds its capacity at the new density, the rest is counted in fuel_vented."""
+        rho = density(self.fuel_type, self.fuel_temperature)
+        masses = self._masses
+        for i, tank in enumerate(_TANKS):
+            full = rho * tank.capacity
+            if masses[i] > full:
+                self._vented += masses[i] - full
+                masses[i] = full
+                self._warn_once(f"vented {tank.name}", f"tank {tank.name}: the fuel expanded "
+                                f"beyond its {tank.capacity:.2f} m3 at {self.fuel_temperature:.1f} K "
+                                "and is vented overboard (fuel_vented)")
 
     def _direction(self) -> tuple[float, float, float]:
         """Unit vector along the specific force; in free fall the last one, warned once."""
@@ -194,13 +210,6 @@ class FuelSystemSlave(UnitSlave):
         if self._model.outside_table:
             self._warn_once("outside table", "specific-force direction outside the precomputed "
                             "tables: exact mass properties (slower)")
-        if rho != self._checked_density:
-            self._full = [rho * tank.capacity * (1.0 + 1e-9) for tank in _TANKS]
-            self._checked_density = rho
-        for name, mass, full in zip(_NAMES, masses, self._full):
-            if mass > full:
-                self._warn_once(f"overfull {name}", f"tank {name}: fuel expanded beyond its "
-                                "capacity at this temperature (volume held at capacity)")
         values = self.__dict__
         (values["fuel_mass"], values["fuel_cg_x"], values["fuel_cg_y"], values["fuel_cg_z"],
          values["fuel_ixx"], values["fuel_iyy"], values["fuel_izz"], values["fuel_ixy"],
@@ -208,4 +217,5 @@ class FuelSystemSlave(UnitSlave):
         values["fuel_density"] = rho
         values["fuel_volume"] = values["fuel_mass"] / rho
         values["fuel_burnt"] = self._burnt
+        values["fuel_vented"] = self._vented
         values.update(zip(_TANK_OUTPUTS, masses))

@@ -209,3 +209,21 @@ def test_a_specific_force_beyond_the_squares_range_keeps_its_direction(built, pr
         results.append(instance.get(*MASS_PORTS))
         instance.free()
     assert results[1] == pytest.approx(results[0], rel=1e-12, abs=1e-9)
+
+
+def test_fuel_expanded_beyond_the_tanks_is_vented_and_the_volume_stays_within_them(built):
+    # full at 15 degC (39 584 kg of Jet A-1, 804 kg/m3) heated to 90 degC: 750 kg/m3 by
+    # the density line (804 - 0.72 x 75); mass/density would be 52.78 m3 of 49.23 m3 tanks
+    capacity = 49.23416924067473          # the tanks' geometry (test_fuel_tanks)
+    instance = started(built, initial_fuel_mass=39584.0, fuel_demand_1=0.0, fuel_demand_2=0.0)
+    steps(instance, 2, inputs={"fuel_temperature": 363.15})
+    mass, volume, rho, vented = instance.get("fuel_mass", "fuel_volume", "fuel_density",
+                                             "fuel_vented")
+    warnings = [m.text for m in instance.messages if m.status == 1 and "vented" in m.text]
+    instance.free()
+    assert rho == pytest.approx(804.0 - 0.72 * 75.0, rel=1e-12)
+    assert volume == pytest.approx(capacity, rel=1e-9)          # the tanks full, no more
+    assert mass == pytest.approx(rho * capacity, rel=1e-9)
+    assert mass + vented == pytest.approx(39584.0, rel=1e-12)   # vented, not lost
+    assert vented == pytest.approx(39584.0 - 750.0 * capacity, rel=1e-9)
+    assert len(warnings) == 7                                   # once per tank (all full)

@@ -120,8 +120,16 @@ def test_the_fmu_recomputes_its_modes_when_the_fuel_has_changed_beyond_the_thres
     expected = structure_fmu.loaded_model(18, 20, 0.01, masses=tuple(masses.values()))
     assert instance.get(*frequencies) == pytest.approx(expected.frequencies_hz.tolist(), rel=1e-12)
     assert instance.get(*frequencies)[0] > first[0]        # lighter wing, higher bending
-    # the deflection carries over the new modes: no jump (20 modes of 31 retained)
-    assert instance.get("wing_tip_deflection_stbd")[0] == pytest.approx(before, rel=2e-3)
+    # the deflection is carried over to the new modes (u = V^T M dq) and stepped on
+    old = structure_fmu.loaded_model(18, 20, 0.01)
+    x = [structure_fmu._CRUISE[n] for n in structure_fmu._INPUTS]
+    carried = expected.carried_state(old.static_state(x), old)
+    stepped = expected.step(carried, x, 0.02)
+    assert instance.get("wing_tip_deflection_stbd")[0] == pytest.approx(
+        expected.output_values(stepped)[0], rel=1e-9)
+    # no jump: the carried tip deflection is the old one to 0.5 % (the rest: the mean axes,
+    # which the outputs are relative to, move with the 300 kg)
+    assert expected.output_values(carried)[0] == pytest.approx(before, rel=5e-3)
     instance.free()
 
 
