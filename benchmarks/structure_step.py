@@ -69,9 +69,9 @@ def time_recompute(fmu: Path, count: int):
     slave = instance.slave
     tank = instance.vr("tank_t2r_mass")
     full = instance.get("tank_t2r_mass")[0]
-    costs = {}
+    costs, t = {}, 0.0
     for label, change in (("recompute", 300.0), ("same fuel", 0.0)):
-        t, start = 0.0, time.process_time()
+        start = time.process_time()
         for k in range(count):
             slave.setReal(tank, [full - change * (k % 2)])
             slave.doStep(t, STEP)

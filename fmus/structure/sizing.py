@@ -15,11 +15,20 @@ it present about the DOF's axis at the datum and f a reference frequency; the fo
 families with a ``[structure]`` target are then scaled until the first mode each
 dominates (by strain energy) sits on its target. The FMU reads only the written files.
 
+One mass budget with the Airframe: the root's own part is the remainder of the empty
+aircraft's inertia as well (``root_remainder``), so the components' mass, CG and inertia
+about the CG are the Airframe's empty_* parameters exactly (tested); the budget below was
+chosen so that the remainder is a real body (positive, triangle inequalities).
+
 ASSUMPTIONS (a plausible budget for a 55 t empty twin, not any real type): forward
-fuselage 8.6 t, aft fuselage 5.8 t, tail cone 2.0 t, each engine with pylon and nacelle
-4.2 t on the inboard wing at its thrust point, wing structure 2.4 t inboard and 1.5 t
-outboard per side, flap 0.40 t, aileron 0.12 t, fin 0.80 t, rudder 0.15 t, tailplane
-centre box 0.30 t, each tailplane half 0.42 t, elevator 0.07 t; uniform blocks for the
+fuselage 5.0 t, aft fuselage 3.4 t, tail cone 1.1 t (the rest of the fuselage's structure,
+floor, systems and furnishings is the root's: 26.0 t, so that the pitch and yaw inertia
+come out at the Airframe's 3.3e6 and 5.7e6 kg.m2; with the fuselage parts of 8.6, 5.8 and
+2.0 t before, they were 4.24e6 and 5.41e6 and the root would have needed a negative Iyy),
+each engine with pylon and nacelle 4.2 t on the inboard wing at its thrust point, wing
+structure 2.4 t inboard and 1.5 t outboard per side (the root's own Ixx, 1.29e6 kg.m2, is
+the roll inertia the wing parts do not carry: the Airframe's 2.57e6 against their 1.3e6), flap 0.40 t, aileron 0.12 t, fin 0.80 t, rudder 0.15 t, tailplane
+centre box 0.30 t, each tailplane half 0.42 t, elevator 0.07 t; uniform blocks for the parts'
 inertias; the fuselage axis at the datum height (z = 0); the wing elastic axis at
 mid-box (37.5 % chord), straight from the side of the body (|y| = 2 m) to the tip;
 hinge lines at 70 % (flaps) and 75 % (ailerons) chord; the tailplane (a conventional
@@ -52,6 +61,9 @@ TARGET_MODES = {"wing bending": "symmetric wing bending", "wing torsion": "symme
                 "tailplane bending": "symmetric tailplane bending",
                 "fuselage vertical bending": "symmetric fuselage vertical bending"}
 
+#: the mass budget of the larger parts, kg (the wings per side); the root takes the rest
+BUDGET = {"inboard_wing": 2400.0, "outboard_wing": 1500.0, "forward_fuselage": 5000.0,
+          "aft_fuselage": 3400.0, "tail_cone": 1100.0}
 
 # ---------------------------------------------------------------------------- geometry
 class Wing:
@@ -121,16 +133,16 @@ def _stbd_wing(wing, values, split):
                ("in-plane bending", "rz", ("wing bending", 2.5))]
     if split:
         inner = part("W1", "STBD IB WING", "rigid_body", "wing", root, wing_rotations, np.eye(3),
-                     lambda rot: [box(2400.0, 2.0, 9.5, rot), engine], bending)
+                     lambda rot: [box(BUDGET['inboard_wing'], 2.0, 9.5, rot), engine], bending)
         outer = part("W2", "STBD OB WING", "W1", "wing", wing.point(9.5, ea), [], rot_w,
-                     lambda rot: [box(1500.0, 9.5, wing.semi_span, rot)],
+                     lambda rot: [box(BUDGET['outboard_wing'], 9.5, wing.semi_span, rot)],
                      [("bending", "rx", ("wing bending", 1.0)),
                       ("torsion", "ry", ("wing torsion", 1.0))])
         return [inner, surface("F1", "STBD IB FLAP", "W1", 2.0, 9.5, 0.70, 400.0, 20.0),
                 outer, surface("F2", "STBD OB ALRN", "W2", 13.3, 18.05, 0.75, 120.0, 22.0)]
     flap = surface("", "", "", 2.0, 9.5, 0.70, 400.0, 1.0)["parts"]   # fixed flap lumped in
     whole = part("W1", "STBD WING", "rigid_body", "wing", root, wing_rotations, np.eye(3),
-                 lambda rot: [box(2400.0, 2.0, 9.5, rot), box(1500.0, 9.5, wing.semi_span, rot),
+                 lambda rot: [box(BUDGET['inboard_wing'], 2.0, 9.5, rot), box(BUDGET['outboard_wing'], 9.5, wing.semi_span, rot),
                               engine, *flap], bending)
     return [whole, surface("F1", "STBD ALRN", "W1", 13.3, 18.05, 0.75, 120.0, 22.0)]
 
@@ -144,14 +156,14 @@ def _body_and_tail():
     vertical = ("vertical bending", "ry", ("fuselage vertical bending", 1.0))
     parts = [
         part("F", "FWD FUSELAGE", "rigid_body", "fuselage", (4.5, 0, 0), [], eye,
-             tube(8600.0, 4.5, 18.0, 0.1),
+             tube(BUDGET['forward_fuselage'], 4.5, 18.0, 0.1),
              [vertical, ("lateral bending", "rz", ("fuselage vertical bending", 1.3))]),
         part("A", "AFT FUSELAGE", "rigid_body", "fuselage", (-7.0, 0, 0), [], eye,
-             tube(5800.0, -7.0, -17.0),
+             tube(BUDGET['aft_fuselage'], -7.0, -17.0),
              [vertical, ("lateral bending", "rz", ("fuselage vertical bending", 1.3)),
               ("torsion", "rx", ("fuselage vertical bending", 2.0))]),
         part("B", "TAIL CONE", "A", "fuselage", (-17.0, 0, 0), [], eye,
-             tube(2000.0, -17.0, -25.0, -0.3, 2.4),
+             tube(BUDGET['tail_cone'], -17.0, -25.0, -0.3, 2.4),
              [vertical, ("lateral bending", "rz", ("fuselage vertical bending", 1.3))]),
     ]
     fin_rotations = [("x", -0.5 * math.pi), ("z", math.radians(35.0))]
@@ -220,13 +232,29 @@ def layouts(values):
 
 
 # ---------------------------------------------------------------------------- documents
-def _component_entries(components, lumped, empty):
-    given = combine([p for c in components for p in c["parts"]] + lumped)
+def root_remainder(given: MassProperties, empty: MassProperties) -> MassProperties:
+    """The root's own part: what the empty aircraft (mass, CG and inertia about its CG, the
+    Airframe's empty_* parameters) holds beyond the ``given`` parts (6.72-6.76 solved for
+    the remainder), so that the components add up to the Airframe's empty aircraft."""
     rest = empty.mass - given.mass
     root_cg = (np.array(empty.cg) * empty.mass - np.array(given.cg) * given.mass) / rest
+    target = np.array([empty.ixx, empty.iyy, empty.izz, empty.ixy, empty.ixz, empty.iyz])
+    inertia = (target - np.array(given.inertia_about(*empty.cg))
+               - np.array(MassProperties(rest, *root_cg).inertia_about(*empty.cg)))
+    part = MassProperties(rest, *root_cg, *inertia)
+    moments = np.linalg.eigvalsh(np.array(part.tensor()))
+    if not (rest > 0.0 and moments[0] > 0.0 and moments[2] <= moments[0] + moments[1]):
+        raise ValueError(f"the mass budget leaves the root {rest:.0f} kg with inertia "
+                         f"{np.round(inertia).tolist()} kg.m2 (principal {np.round(moments).tolist()}):"
+                         " not a body; change BUDGET")
+    return part
+
+
+def _component_entries(components, lumped, empty):
+    given = combine([p for c in components for p in c["parts"]] + lumped)
     root = dict(name="rigid_body", label="RIGID BODY", parent=None, group="rigid body",
                 origin=np.zeros(3), rotations=[], rot=np.eye(3), elastic=[],
-                parts=[block(rest, root_cg, (11.5, 4.0, 3.6), np.eye(3))] + lumped)
+                parts=[root_remainder(given, empty)] + lumped)
     entries = []
     by_name = {}
     for c in [root] + components:
@@ -416,8 +444,8 @@ def write_all(folder: Path = STRUCTURES) -> dict:
     with open(DATA, "rb") as f:
         doc = tomllib.load(f)
     values = {k: e["value"] for s in doc["airframe"].values() for k, e in s.items()}
-    empty = MassProperties(values["empty_mass"], values["empty_cg_x"], values["empty_cg_y"],
-                           values["empty_cg_z"])
+    empty = MassProperties(*(values[f"empty_{k}"] for k in (
+        "mass", "cg_x", "cg_y", "cg_z", "ixx", "iyy", "izz", "ixy", "ixz", "iyz")))
     report = {}
     for key, (components, lumped) in layouts(values).items():
         entries = _component_entries(components, lumped, empty)

@@ -44,7 +44,7 @@ def test_whole_aircraft_inertia_couples_each_branch_only_along_its_path():
 def test_commands_print_tables_and_write_figures(tmp_path, capsys):
     assert run(["modes", "--count", "4"], tmp_path) == 0
     text = capsys.readouterr().out
-    assert "1.801  symmetric wing bending" in text and "31 elastic" in text
+    assert "1.800  symmetric wing bending" in text and "31 elastic" in text
     assert (tmp_path / "aircraft_18_modes.png").stat().st_size > 10_000
     assert run(["sparsity", "--model", "wing_fuselage_9"], tmp_path) == 0
     text = capsys.readouterr().out

@@ -28,9 +28,11 @@ def test_components_sum_to_the_airframe_s_empty_aircraft(name):
     mp = load_structure(name).mass_properties()
     assert mp.mass == pytest.approx(empty.mass, rel=1e-12)
     assert mp.cg == pytest.approx(empty.cg, abs=1e-9)
-    # inertia is the sizing's rough budget (README): within a factor 2 of the airframe's
-    for got, want in ((mp.ixx, empty.ixx), (mp.iyy, empty.iyy), (mp.izz, empty.izz)):
-        assert 0.5 < got / want < 2.0
+    # one mass budget: the inertia about the CG too (the root takes the remainder; the
+    # files round to 1e-10 m, so 1e-8 of the largest moment)
+    scale = empty.izz
+    for axis in ("ixx", "iyy", "izz", "ixy", "ixz", "iyz"):
+        assert getattr(mp, axis) == pytest.approx(getattr(empty, axis), abs=1e-8 * scale), axis
 
 
 def test_engines_and_loads_sit_where_the_airframe_puts_them():

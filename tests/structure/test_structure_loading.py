@@ -59,20 +59,23 @@ def test_the_start_tank_masses_are_the_fuel_system_s_default_load():
     assert list(structure_fmu._TANK_START) == list(data.tanks)   # the fuel system's names
 
 
-def test_the_loaded_aircraft_s_modes_and_tip_deflection_are_the_issue_s():
-    # issue 19: the default 25 t of fuel and 20 t of payload take wing bending from 1.80
-    # to 1.32 Hz, antisymmetric bending from 2.75 to 2.21 Hz, wing torsion (fuel frozen)
-    # from 5.89 to 3.50 Hz and the static cruise tip deflection from 0.265 to 0.158 m
+def test_the_loaded_aircraft_s_modes_and_tip_deflection():
+    # issue 19 (the components' budget before it matched the Airframe's inertia): 25 t of
+    # fuel and 20 t of payload take wing bending from 1.80 to 1.32 Hz, wing torsion (fuel
+    # frozen) from 5.89 to 3.50 Hz and the static cruise tip deflection from 0.265 to
+    # 0.158 m; the one mass budget (the root's Ixx raised to the Airframe's, the fuselage
+    # parts lighter) keeps those to 0.01 Hz and 4 mm and moves antisymmetric bending
+    # (2.75 -> 2.21 Hz before) to 2.12 Hz empty, 1.74 Hz loaded
     from fmus.structure.modes import mode_name
     model = structure_fmu.loaded_model(18, 31, 0.01)
     names = [mode_name(model.structure, model.modes, 6 + i) for i in range(31)]
     f = dict(zip(reversed(names), reversed(model.frequencies_hz.tolist())))   # the first of each
     assert f["symmetric wing bending"] == pytest.approx(1.32, abs=0.01)
-    assert f["antisymmetric wing bending"] == pytest.approx(2.21, abs=0.01)
-    assert f["symmetric wing torsion"] == pytest.approx(3.50, abs=0.01)
+    assert f["symmetric wing torsion"] == pytest.approx(3.50, abs=0.015)
+    assert f["antisymmetric wing bending"] == pytest.approx(1.742, abs=0.001)
     tip = model.output_values(model.static_state([structure_fmu._CRUISE[n]
                                                   for n in structure_fmu._INPUTS]))[0]
-    assert tip == pytest.approx(0.158, abs=0.003)
+    assert tip == pytest.approx(0.158, abs=0.004)
 
 
 def test_the_loaded_structure_weighs_the_whole_aircraft_and_cruise_lift_gives_one_g():
@@ -136,5 +139,5 @@ def test_the_fmu_recomputes_its_modes_when_the_fuel_has_changed_beyond_the_thres
 def test_the_payload_parameters_enter_the_modes(built):
     empty = _started(built, payload_mass=0.0, **{f"tank_{n}_mass": 0.0
                                                  for n in structure_fmu._TANK_START})
-    assert empty.get("mode_frequency_1")[0] == pytest.approx(1.801, abs=0.001)   # the empty aircraft's
+    assert empty.get("mode_frequency_1")[0] == pytest.approx(1.800, abs=0.001)   # the empty aircraft's
     empty.free()
