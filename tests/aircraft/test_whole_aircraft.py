@@ -171,6 +171,8 @@ def test_cg_travel_follows_the_fuel_systems_burn_curve(flown):
 def test_wing_tip_deflection_in_cruise_is_the_static_deflection_under_the_cruise_load(flown, aircraft_fmus):
     from helpers import new_instance
 
+    from fmus.structure import fmu as structure_fmu
+
     _, r = flown("turbofan", "cruise")
     loads = ("load_wing_stbd_fz", "load_wing_port_fz", "load_htail_fz", "load_fin_fy",
              "load_wing_stbd_my", "load_wing_port_my")
@@ -178,7 +180,12 @@ def test_wing_tip_deflection_in_cruise_is_the_static_deflection_under_the_cruise
     structure.slave.setupExperiment(startTime=0.0)
     structure.slave.enterInitializationMode()
     # a Structure FMU starts in static equilibrium under its load inputs (E^-1 Q)
-    structure.set(**{name: r[f"airframe.{name}"][-1] for name in loads},
+    # and the fuel left: the default load has T5, T4 and T1 empty, so the cruise burns
+    # from T2L and T2R alike (the level draw; 3.2 t of their 18.1 t)
+    burnt = r["fuel.fuel_burnt"][-1]
+    tanks = {f"tank_{n}_mass": m - (0.5 * burnt if n in ("t2l", "t2r") else 0.0)
+             for n, m in structure_fmu._TANK_START.items()}
+    structure.set(**{name: r[f"airframe.{name}"][-1] for name in loads}, **tanks,
                   thrust_1=r["engine_1.net_thrust"][-1], thrust_2=r["engine_2.net_thrust"][-1])
     structure.slave.exitInitializationMode()
     static = structure.get("wing_tip_deflection_stbd", "wing_twist_stbd")
