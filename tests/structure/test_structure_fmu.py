@@ -150,3 +150,53 @@ def test_bad_structure_data_fails_initialisation_naming_the_component(tmp_path, 
     assert slave.do_step(0.0, 0.02) is False
     text = " ".join(m.msg for m in slave.log_queue)
     assert "aircraft_18.toml: component 'N': mass data not positive definite" in text
+
+
+# ------------------------------------------------------------------ fuel and payload
+def _started(built, **reals):
+    instance = new_instance(built("Structure"), "structure")
+    instance.slave.setupExperiment(startTime=0.0)
+    instance.slave.enterInitializationMode()
+    if reals:
+        instance.set(**reals)
+    instance.slave.exitInitializationMode()
+    return instance
+
+
+def test_the_fmu_recomputes_its_modes_when_the_fuel_has_changed_beyond_the_threshold(built):
+    frequencies = [f"mode_frequency_{k}" for k in range(1, 21)]
+    start = dict(structure_fmu._TANK_START)
+    instance = _started(built)
+    assert instance.get(*frequencies) == pytest.approx(
+        structure_fmu.loaded_model(18, 20, 0.01).frequencies_hz.tolist(), rel=1e-12)
+    first = instance.get(*frequencies)
+    # 200 kg burnt from the outer tanks: within the 250 kg threshold, modes kept
+    instance.set(tank_t3l_mass=start["t3l"] - 100.0, tank_t3r_mass=start["t3r"] - 100.0)
+    instance.slave.doStep(0.0, 0.02)
+    assert instance.get(*frequencies) == first
+    before = instance.get("wing_tip_deflection_stbd")[0]
+    # 300 kg: recomputed for the masses the step saw
+    masses = {**start, "t3l": start["t3l"] - 150.0, "t3r": start["t3r"] - 150.0}
+    instance.set(tank_t3l_mass=masses["t3l"], tank_t3r_mass=masses["t3r"])
+    instance.slave.doStep(0.02, 0.02)
+    expected = structure_fmu.loaded_model(18, 20, 0.01, masses=tuple(masses.values()))
+    assert instance.get(*frequencies) == pytest.approx(expected.frequencies_hz.tolist(), rel=1e-12)
+    assert instance.get(*frequencies)[0] > first[0]        # lighter wing, higher bending
+    # the deflection is carried over to the new modes (u = V^T M dq) and stepped on
+    old = structure_fmu.loaded_model(18, 20, 0.01)
+    x = [structure_fmu._CRUISE[n] for n in structure_fmu._INPUTS]
+    carried = expected.carried_state(old.static_state(x), old)
+    stepped = expected.step(carried, x, 0.02)
+    assert instance.get("wing_tip_deflection_stbd")[0] == pytest.approx(
+        expected.output_values(stepped)[0], rel=1e-9)
+    # no jump: the carried tip deflection is the old one to 0.5 % (the rest: the mean axes,
+    # which the outputs are relative to, move with the 300 kg)
+    assert expected.output_values(carried)[0] == pytest.approx(before, rel=5e-3)
+    instance.free()
+
+
+def test_the_payload_parameters_enter_the_modes(built):
+    empty = _started(built, payload_mass=0.0, **{f"tank_{n}_mass": 0.0
+                                                 for n in structure_fmu._TANK_START})
+    assert empty.get("mode_frequency_1")[0] == pytest.approx(1.800, abs=0.001)   # the empty aircraft's
+    empty.free()

@@ -1,14 +1,12 @@
 """Fuel and payload in the structure's mass matrix: the inertia coupling of an added body
 against a pendulum worked by hand, the loaded aircraft's modes against the issue's numbers,
-one mass budget with the Airframe, the rigid-body acceleration under the cruise loads, and
-the FMU recomputing its modes as the tanks' contents change."""
+the mass the loaded structure carries and its rigid-body acceleration under the cruise
+loads (the FMU recomputing its modes: test_structure_fmu.py)."""
 
 from __future__ import annotations
 
 import numpy as np
 import pytest
-
-from helpers import new_instance
 
 from fmus.airframe.aircraft import load_aircraft
 from fmus.common.mass_properties import MassProperties
@@ -94,50 +92,14 @@ def test_the_loaded_structure_weighs_the_whole_aircraft_and_cruise_lift_gives_on
     assert a[2] == pytest.approx(-G0 * np.cos(0.076544), rel=0.005)
 
 
-def _started(built, **reals):
-    instance = new_instance(built("Structure"), "structure")
-    instance.slave.setupExperiment(startTime=0.0)
-    instance.slave.enterInitializationMode()
-    if reals:
-        instance.set(**reals)
-    instance.slave.exitInitializationMode()
-    return instance
-
-
-def test_the_fmu_recomputes_its_modes_when_the_fuel_has_changed_beyond_the_threshold(built):
-    frequencies = [f"mode_frequency_{k}" for k in range(1, 21)]
-    start = dict(structure_fmu._TANK_START)
-    instance = _started(built)
-    assert instance.get(*frequencies) == pytest.approx(
-        structure_fmu.loaded_model(18, 20, 0.01).frequencies_hz.tolist(), rel=1e-12)
-    first = instance.get(*frequencies)
-    # 200 kg burnt from the outer tanks: within the 250 kg threshold, modes kept
-    instance.set(tank_t3l_mass=start["t3l"] - 100.0, tank_t3r_mass=start["t3r"] - 100.0)
-    instance.slave.doStep(0.0, 0.02)
-    assert instance.get(*frequencies) == first
-    before = instance.get("wing_tip_deflection_stbd")[0]
-    # 300 kg: recomputed for the masses the step saw
-    masses = {**start, "t3l": start["t3l"] - 150.0, "t3r": start["t3r"] - 150.0}
-    instance.set(tank_t3l_mass=masses["t3l"], tank_t3r_mass=masses["t3r"])
-    instance.slave.doStep(0.02, 0.02)
-    expected = structure_fmu.loaded_model(18, 20, 0.01, masses=tuple(masses.values()))
-    assert instance.get(*frequencies) == pytest.approx(expected.frequencies_hz.tolist(), rel=1e-12)
-    assert instance.get(*frequencies)[0] > first[0]        # lighter wing, higher bending
-    # the deflection is carried over to the new modes (u = V^T M dq) and stepped on
-    old = structure_fmu.loaded_model(18, 20, 0.01)
-    x = [structure_fmu._CRUISE[n] for n in structure_fmu._INPUTS]
-    carried = expected.carried_state(old.static_state(x), old)
-    stepped = expected.step(carried, x, 0.02)
-    assert instance.get("wing_tip_deflection_stbd")[0] == pytest.approx(
-        expected.output_values(stepped)[0], rel=1e-9)
-    # no jump: the carried tip deflection is the old one to 0.5 % (the rest: the mean axes,
-    # which the outputs are relative to, move with the 300 kg)
-    assert expected.output_values(carried)[0] == pytest.approx(before, rel=5e-3)
-    instance.free()
-
-
-def test_the_payload_parameters_enter_the_modes(built):
-    empty = _started(built, payload_mass=0.0, **{f"tank_{n}_mass": 0.0
-                                                 for n in structure_fmu._TANK_START})
-    assert empty.get("mode_frequency_1")[0] == pytest.approx(1.800, abs=0.001)   # the empty aircraft's
-    empty.free()
+def test_a_state_carried_over_keeps_the_deflections_the_new_modes_can_hold():
+    model = structure_fmu.loaded_model(18, 20, 0.01)
+    rng = np.random.default_rng(19)
+    state = rng.normal(size=40)
+    # to the same modes: unchanged (V^T M V = I)
+    assert model.carried_state(state, model) == pytest.approx(state, abs=1e-9)
+    # to the modes of all 31: the same physical deflections and rates exactly
+    full = structure_fmu.loaded_model(18, 31, 0.01)
+    carried = full.carried_state(state, model)
+    assert full.physical(carried) == pytest.approx(model.physical(state), abs=1e-9)
+    assert full.shapes @ carried[31:] == pytest.approx(model.shapes @ state[20:], abs=1e-9)
