@@ -14,7 +14,8 @@ whose block (i, j) is non-zero only when i and j lie on one path from the root (
 CG offset c with inertia J_cg, moved to the datum by the same transformation,
 ``M_n = T(c)^T diag(m I, J_cg) T(c)`` (the form of 6.29). The strain energy has the
 block-diagonal stiffness ``E = diag(0, E_1, ..., E_n)`` (6.39, 6.42): the root is
-unconstrained and carries none.
+unconstrained and carries none. A body the structure carries (a tank's fuel, the payload)
+adds ``P^T diag(m I, J) P`` (``added_inertia``), P the displacements at its CG.
 """
 
 from __future__ import annotations

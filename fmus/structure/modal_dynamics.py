@@ -19,6 +19,10 @@ augmented matrix [[A, b], [0, 0]] (zero-order hold): stable and exact for any h.
 are displacements or rotations at points, ``y = C V_r u``; the acceleration output uses
 ``u'' = f - 2 zeta w u' - w^2 u``.
 
+A loading (fuel, payload) adds to M (``added_mass``); ``remassed`` forms the modes of
+another loading on the same load and output geometry, and ``carried_state`` moves a
+modal state onto them as the same physical deflections and rates.
+
 For speed every step is one matrix-vector product: ``[s_next; y; a] = K [s; x]`` with
 s = (u_1..u_r, u'_1..u'_r), K formed once per step size.
 """
@@ -104,7 +108,7 @@ class ModalModel:
     def carried_state(self, state, old: "ModalModel") -> np.ndarray:
         """This model's (u, u') for the physical deflections and rates of ``state`` in the
         ``old`` model: u = V_r^T M dq (V^T M V = I), dq = V_old u_old."""
-        r_old, r = old.retained, self.retained
+        r_old = old.retained
         state = np.asarray(state)
         project = self.shapes.T @ self.mass @ old.shapes
         return np.concatenate([project @ state[:r_old], project @ state[r_old:]])
