@@ -22,16 +22,17 @@ G0 = 9.80665
 
 
 def _pendulum(tank=True):
-    # a clamped root, an arm W on a roll spring k at the root datum, its CG at y = L;
-    # a tank on the arm at y = a holding fuel with inertia per kg j (about x)
+    # a clamped root, an arm W on a roll spring k at its datum y = 1 m, its CG 4 m out;
+    # a tank on the arm at y = 7 m (6 m out) holding fuel with inertia per kg j (about x)
     return structure_from_dict({
         "root_freedoms": [],
         "component": [
             {"name": "root", "mass": 1000.0, "inertia": [10.0, 10.0, 10.0]},
-            {"name": "W", "parent": "root", "mass": 200.0, "cg": [0.0, 4.0, 0.0],
+            {"name": "W", "parent": "root", "position": [0.0, 1.0, 0.0], "mass": 200.0,
+             "cg": [0.0, 4.0, 0.0],
              "inertia": [50.0, 5.0, 50.0], "elastic": [{"name": "bending", "axis": "rx",
                                                         "stiffness": 4.0e6}]}],
-        "tank": [{"name": "t", "component": "W", "point": [0.3, 6.0, 0.2],
+        "tank": [{"name": "t", "component": "W", "point": [0.3, 7.0, 0.2],   # root axes
                   "inertia_per_kg": [0.25, 0.1, 0.3, 0.0, 0.0, 0.0]}] if tank else []})
 
 
@@ -41,7 +42,7 @@ def test_a_tank_s_fuel_adds_its_inertia_about_the_spring_axis_worked_by_hand():
     fuel = 150.0
     body = MassProperties(fuel, *tank.point, *(fuel * np.array(tank.inertia_per_kg)))
     model = ModalModel(s, 1).remassed(added_inertia(s, "W", body))
-    # omega^2 = k / J about the x axis through the root datum (parallel axes, 6.74):
+    # omega^2 = k / J about the x axis through W's datum (parallel axes, 6.74):
     # arm 50 + 200 * 4^2, fuel 150 * 0.25 + 150 * (6^2 + 0.2^2)
     j = 50.0 + 200.0 * 16.0 + fuel * 0.25 + fuel * (36.0 + 0.04)
     assert model.omega[0] ** 2 == pytest.approx(4.0e6 / j, rel=1e-12)
