@@ -482,3 +482,17 @@ def test_summary_text_lists_the_run_and_every_summary_figure(tmp_path):
     assert text[-1] == "  set-up (trimmed start) 1.0 s, total 5.0 s"
     result.run.output = None
     assert not any("distance (km)" in line for line in flights_module.summary_text(result).splitlines())
+
+
+def test_the_structure_carries_the_airframe_s_payload_in_a_loading():
+    from orchestrator.aircraft.systems import with_structure_payload
+
+    loading = {"airframe.payload_mass": 12000.0, "airframe.payload_cg_x": -2.0,
+               "fuel.initial_fuel_mass": 9000.0}
+    aircraft = SimpleNamespace(components={"airframe": None, "structure": None, "fuel": None})
+    values = with_structure_payload(aircraft, loading)
+    assert values == {**loading, "structure.payload_mass": 12000.0, "structure.payload_cg_x": -2.0}
+    # a structure's own value given explicitly wins; a system without one is left alone
+    assert with_structure_payload(aircraft, {**loading, "structure.payload_mass": 1.0})[
+        "structure.payload_mass"] == 1.0
+    assert with_structure_payload(SimpleNamespace(components={"airframe": None}), loading) == loading
