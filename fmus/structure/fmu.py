@@ -112,7 +112,11 @@ def tank_layout(components: int) -> tuple[np.ndarray, ...]:
 
 
 def payload_inertia(structure, payload) -> np.ndarray:
-    """The payload (mass, CG, inertia about it; the Airframe's parameters) on the root."""
+    """The payload (mass, CG, inertia about it; the Airframe's parameters) on the root of
+    the aircraft's models (those that place the tanks); the book's three-component
+    illustration is not the aircraft and carries none."""
+    if not structure.tanks:
+        return np.zeros((structure.dof_count, structure.dof_count))
     mass, x, y, z, ixx, iyy, izz = payload
     return added_inertia(structure, structure.components[0].name,
                          MassProperties(mass, x, y, z, ixx, iyy, izz))

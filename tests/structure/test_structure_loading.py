@@ -104,3 +104,13 @@ def test_a_state_carried_over_keeps_the_deflections_the_new_modes_can_hold():
     carried = full.carried_state(state, model)
     assert full.physical(carried) == pytest.approx(model.physical(state), abs=1e-9)
     assert full.shapes @ carried[31:] == pytest.approx(model.shapes @ state[20:], abs=1e-9)
+
+
+def test_the_book_s_three_component_illustration_carries_no_loading():
+    # Figure 6.2's round numbers are not the aircraft: 20 t of payload on its 1 t body
+    # would be nonsense, so it keeps its own modes
+    own = structure_fmu.modal_model(3, 2, 0.01)
+    loaded = structure_fmu.loaded_model(3, 2, 0.01)
+    assert loaded.frequencies_hz.tolist() == own.frequencies_hz.tolist()
+    assert not np.any(structure_fmu.added_mass(3))
+    assert np.any(structure_fmu.added_mass(5))
