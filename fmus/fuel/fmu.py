@@ -90,6 +90,8 @@ def _ports() -> PortTable:
         Output("fuel_volume", "m3", "total fuel volume"),
         Output("fuel_density", "kg/m3", "fuel density"),
         Output("fuel_burnt", "kg", "fuel delivered to the engines since the start"),
+        Output("fuel_vented", "kg", "fuel vented overboard since the start (expanded beyond "
+               "its tank's volume by a temperature rise)"),
     ]
     rows += [Output(f"tank_{n}_mass", "kg", f"fuel mass in tank {n}") for n in _NAMES]
     return PortTable(*rows)
@@ -102,7 +104,7 @@ class FuelSystemSlave(UnitSlave):
     role = "FuelSystem"
     ports = _ports()
     bundle_data = ("data/generic_transport.toml", "fuel/generated")
-    state_attributes = ("_masses", "_burnt", "_up", "_warned")
+    state_attributes = ("_masses", "_burnt", "_vented", "_up", "_warned")
     #: the setup's fuel plane and density come from the start inputs
     setup_inputs = ("accel_x", "accel_y", "accel_z", "fuel_temperature")
 
@@ -117,8 +119,10 @@ class FuelSystemSlave(UnitSlave):
                     problems.append(f"initial_tank_{tank.name}_mass {mass:.1f} kg exceeds tank "
                                     f"{tank.name}'s {rho * tank.capacity:.1f} kg at {rho:.1f} kg/m3")
         elif self.initial_fuel_mass > capacity * (1.0 + 1e-9):
+            volume = sum(t.capacity for t in _TANKS)
             problems.append(f"initial_fuel_mass {self.initial_fuel_mass:.1f} kg exceeds the "
-                            f"tanks' {capacity:.1f} kg at {rho:.1f} kg/m3")
+                            f"fuel capacity, {volume:.2f} m3 of tanks: {capacity:.1f} kg at "
+                            f"{rho:.1f} kg/m3")
         return problems
 
     def setup(self):
@@ -129,9 +133,8 @@ class FuelSystemSlave(UnitSlave):
         else:
             self._system.fill(self.initial_fuel_mass, rho)
         self._masses = self._system.masses
-        self._burnt = 0.0
+        self._burnt = self._vented = 0.0
         self._warned = []
-        self._checked_density = None
         self._up = list(_FORCE)
         self._up = list(self._direction())
         self.fuel_supply_1 = float(self._system.can_feed(1, self.crossfeed))
@@ -155,23 +158,40 @@ class FuelSystemSlave(UnitSlave):
         self._build_model()
 
     def step(self, current_time, step_size):
-        requests = [self.fuel_demand_1 * step_size, self.fuel_demand_2 * step_size]
+        # no flow passes a shut valve: the demand reaches the tanks through it
+        valves = (self.feed_valve_1, self.feed_valve_2)
+        requests = [self.fuel_demand_1 * step_size * valves[0],
+                    self.fuel_demand_2 * step_size * valves[1]]
         system = self._system
         system.masses = self._masses
         delivered = system.draw(requests, self.crossfeed)
         self._burnt += sum(delivered)
         supply = system.supply(requests, delivered, self.crossfeed)
-        # the demand is what the engine burnt (delivered in full, so mass is conserved); a
-        # valve passes its share of what the tanks can deliver from now on: shut, it starves
-        self.fuel_supply_1 = supply[0] * self.feed_valve_1
-        self.fuel_supply_2 = supply[1] * self.feed_valve_2
+        # the fraction of the demand delivered: a valve passes its share, shut it starves
+        self.fuel_supply_1 = supply[0] * valves[0]
+        self.fuel_supply_2 = supply[1] * valves[1]
+        self._vent()
         self._up = list(self._direction())
         self._publish()
+
+    def _vent(self):
+        """Fuel expanded beyond a tank's volume (a temperature rise) leaves through the vent:
+        the tank holds its capacity at the new density, the rest is counted in fuel_vented."""
+        rho = density(self.fuel_type, self.fuel_temperature)
+        masses = self._masses
+        for i, tank in enumerate(_TANKS):
+            full = rho * tank.capacity
+            if masses[i] > full:
+                self._vented += masses[i] - full
+                masses[i] = full
+                self._warn_once(f"vented {tank.name}", f"tank {tank.name}: the fuel expanded "
+                                f"beyond its {tank.capacity:.2f} m3 at {self.fuel_temperature:.1f} K "
+                                "and is vented overboard (fuel_vented)")
 
     def _direction(self) -> tuple[float, float, float]:
         """Unit vector along the specific force; in free fall the last one, warned once."""
         fx, fy, fz = self.accel_x, self.accel_y, self.accel_z
-        norm = math.sqrt(fx * fx + fy * fy + fz * fz)
+        norm = math.hypot(fx, fy, fz)   # no overflow of the squares
         if norm < FREE_FALL:
             self._warn_once("free fall", f"specific force {norm:.3g} m/s2 (free fall): the fuel "
                             "keeps its last surface")
@@ -190,13 +210,6 @@ class FuelSystemSlave(UnitSlave):
         if self._model.outside_table:
             self._warn_once("outside table", "specific-force direction outside the precomputed "
                             "tables: exact mass properties (slower)")
-        if rho != self._checked_density:
-            self._full = [rho * tank.capacity * (1.0 + 1e-9) for tank in _TANKS]
-            self._checked_density = rho
-        for name, mass, full in zip(_NAMES, masses, self._full):
-            if mass > full:
-                self._warn_once(f"overfull {name}", f"tank {name}: fuel expanded beyond its "
-                                "capacity at this temperature (volume held at capacity)")
         values = self.__dict__
         (values["fuel_mass"], values["fuel_cg_x"], values["fuel_cg_y"], values["fuel_cg_z"],
          values["fuel_ixx"], values["fuel_iyy"], values["fuel_izz"], values["fuel_ixy"],
@@ -204,4 +217,5 @@ class FuelSystemSlave(UnitSlave):
         values["fuel_density"] = rho
         values["fuel_volume"] = values["fuel_mass"] / rho
         values["fuel_burnt"] = self._burnt
+        values["fuel_vented"] = self._vented
         values.update(zip(_TANK_OUTPUTS, masses))

@@ -90,9 +90,21 @@ def test_a_trimmed_start_shows_no_transient_with_the_controls_fixed(systems, eng
 def test_a_loading_the_engines_cannot_carry_is_refused_before_the_run(aircraft_fmus):
     system = aircraft_system("turbofan", aircraft_fmus)
     with pytest.raises(TrimError, match=r"engine_1: the trim needs \d+ N per engine, more than its maximum"):
-        started_system(system, {"airframe.payload_mass": 60000.0})
+        # the weight limits lifted, so the engines' limit is what refuses it
+        started_system(system, {"airframe.payload_mass": 60000.0,
+                                "airframe.max_zero_fuel_mass": 2e5, "airframe.max_takeoff_mass": 2e5})
     with pytest.raises(TrimError, match="fuel.initial_fuel_mass 0 kg"):
         started_system(system, {"fuel.initial_fuel_mass": 0.0})
+
+
+def test_a_loading_beyond_the_weight_limits_is_refused_before_the_run_naming_it(aircraft_fmus):
+    system = aircraft_system("turbofan", aircraft_fmus)
+    with pytest.raises(TrimError, match="exceeds max_takeoff_mass 112000 kg"):
+        started_system(system, {"fuel.initial_fuel_mass": 39000.0})
+    with pytest.raises(TrimError, match="exceeds max_zero_fuel_mass 80000 kg"):
+        started_system(system, {"airframe.payload_mass": 26000.0, "fuel.initial_fuel_mass": 5000.0})
+    with pytest.raises(TrimError, match="exceeds the fuel capacity, 49.23 m3"):
+        started_system(system, {"airframe.payload_mass": 0.0, "fuel.initial_fuel_mass": 40000.0})
 
 
 def test_a_condition_beyond_stall_is_refused_before_the_run_naming_the_limit(aircraft_fmus):
@@ -159,6 +171,8 @@ def test_cg_travel_follows_the_fuel_systems_burn_curve(flown):
 def test_wing_tip_deflection_in_cruise_is_the_static_deflection_under_the_cruise_load(flown, aircraft_fmus):
     from helpers import new_instance
 
+    from fmus.structure import fmu as structure_fmu
+
     _, r = flown("turbofan", "cruise")
     loads = ("load_wing_stbd_fz", "load_wing_port_fz", "load_htail_fz", "load_fin_fy",
              "load_wing_stbd_my", "load_wing_port_my")
@@ -166,7 +180,12 @@ def test_wing_tip_deflection_in_cruise_is_the_static_deflection_under_the_cruise
     structure.slave.setupExperiment(startTime=0.0)
     structure.slave.enterInitializationMode()
     # a Structure FMU starts in static equilibrium under its load inputs (E^-1 Q)
-    structure.set(**{name: r[f"airframe.{name}"][-1] for name in loads},
+    # and the fuel left: the default load has T5, T4 and T1 empty, so the cruise burns
+    # from T2L and T2R alike (the level draw; 3.2 t of their 18.1 t)
+    burnt = r["fuel.fuel_burnt"][-1]
+    tanks = {f"tank_{n}_mass": m - (0.5 * burnt if n in ("t2l", "t2r") else 0.0)
+             for n, m in structure_fmu._TANK_START.items()}
+    structure.set(**{name: r[f"airframe.{name}"][-1] for name in loads}, **tanks,
                   thrust_1=r["engine_1.net_thrust"][-1], thrust_2=r["engine_2.net_thrust"][-1])
     structure.slave.exitInitializationMode()
     static = structure.get("wing_tip_deflection_stbd", "wing_twist_stbd")
