@@ -18,12 +18,12 @@ import sys
 import traceback
 from pathlib import Path
 
+from fmus.arguments import UsageError  # the one "bad input" error of every command
+from fmus.arguments import real as _real
+from fmus.arguments import whole as _whole
+
 REPO_SSP = Path(__file__).resolve().parent.parent / "ssp"
 BAD_INPUT, FAILED = 2, 1
-
-
-class UsageError(Exception):
-    """A command-line argument that cannot be used; the message names it."""
 
 
 def _bad_input_errors() -> tuple[type[BaseException], ...]:
@@ -36,35 +36,6 @@ def _bad_input_errors() -> tuple[type[BaseException], ...]:
     from .system import SystemDefinitionError
     return (UsageError, SystemDefinitionError, ArchiveError, CheckpointError, ScenarioError,
             ResultsError, PlotError)
-
-
-# ---------------------------------------------------------------------- argument types
-def _whole(minimum: int):
-    def whole(text: str) -> int:
-        try:
-            value = int(text)
-        except ValueError:
-            raise argparse.ArgumentTypeError(f"{text!r} is not a whole number") from None
-        if value < minimum:
-            raise argparse.ArgumentTypeError(f"{text!r} must be >= {minimum}")
-        return value
-    return whole
-
-
-def _real(positive: bool = False, upper: float | None = None):
-    def real(text: str) -> float:
-        try:
-            value = float(text)
-        except ValueError:
-            raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
-        if not math.isfinite(value):
-            raise argparse.ArgumentTypeError(f"{text!r} is not a finite number")
-        if positive and not value > 0:
-            raise argparse.ArgumentTypeError(f"{text!r} must be positive")
-        if upper is not None and value > upper:
-            raise argparse.ArgumentTypeError(f"{text!r} must be <= {upper:g}")
-        return value
-    return real
 
 
 def _build(args) -> int:
@@ -146,7 +117,8 @@ def _run(args) -> int:
         result = simulate(
             system, stop_time=args.stop_time, options=options, parameters=parameters,
             scenario=args.scenario, replace=replace,
-            output=args.output, record=args.record, decimation=args.decimation,
+            output=args.output if args.output is not None else default_output(args.system),
+            record=args.record, decimation=args.decimation,
             checkpoint_at=args.checkpoint_at or [], checkpoint_dir=args.checkpoint_dir,
             resume=args.resume, progress=None if args.progress else False, report=args.report,
             allow_nonfinite=args.allow_nonfinite)
@@ -162,9 +134,16 @@ def _run(args) -> int:
         except OSError as exc:
             print(f"aerofmu run: --report {args.report}: cannot write it ({exc.strerror})", file=sys.stderr)
             return FAILED
+    if not result.ok:     # the summary is on stdout; the failure is one line on stderr
+        print(f"aerofmu run: {one_line(result.reason)}", file=sys.stderr)
     if result.status == "interrupted":
         return 128 + (result.signal or signal.SIGINT)
     return 0 if result.ok else FAILED
+
+
+def default_output(system: str) -> Path:
+    """Where ``aerofmu run`` writes its results without ``--output``: results/<system>.h5."""
+    return Path("results") / f"{Path(system).stem or 'run'}.h5"
 
 
 def _check_swap(args) -> int:
@@ -172,6 +151,9 @@ def _check_swap(args) -> int:
     from .swap import check_swap
 
     swaps = _key_values(args.swaps, "swap")
+    missing = [fmu for fmu in swaps.values() if not Path(fmu).is_file()]
+    if missing:
+        raise UsageError(f"{missing[0]}: no such FMU file")
     system = load(args.system)
     status = 0
     try:
@@ -187,6 +169,7 @@ def _check_swap(args) -> int:
 
 def _add_run(commands) -> None:
     from .master import ALGORITHMS
+    from .preflight import MAX_STEPS
 
     run = commands.add_parser("run", help="run a system (an .ssp archive or an SSP folder)")
     run.add_argument("system", help="the .ssp archive, SSP folder or .ssd file")
@@ -206,7 +189,7 @@ def _add_run(commands) -> None:
     run.add_argument("--newton", action="store_true", help="iterative coupling by Newton's method")
     run.add_argument("--relaxation", type=_real(positive=True, upper=2.0), default=1.0,
                      help="fixed-point relaxation factor, in (0, 2]")
-    run.add_argument("--max-iterations", type=_whole(1), default=20,
+    run.add_argument("--max-iterations", type=_whole(1, 10000), default=20,
                      help="iterations per step (iterative scheme) and for algebraic loops")
     run.add_argument("--param", action="append", metavar="COMPONENT.NAME=VALUE",
                      help="set a parameter or start value (repeatable)")
@@ -216,11 +199,11 @@ def _add_run(commands) -> None:
     run.add_argument("--scenario", help="scenario file (orchestrator/README_runs.md)")
     run.add_argument("--replace", action="append", metavar="COMPONENT=FMU",
                      help="swap a component's FMU, after checking its ports (repeatable)")
-    run.add_argument("--output", help="results file (.csv, .h5)")
+    run.add_argument("--output", help="results file (.csv, .h5; default: results/<SYSTEM>.h5)")
     run.add_argument("--record", action="append", metavar="PATTERN",
                      help="variables to record, glob patterns like 'airframe.*' (default: all outputs); "
                           "parameters matched are recorded once, in the results' metadata")
-    run.add_argument("--decimation", type=_whole(1), default=1, help="record every N-th step")
+    run.add_argument("--decimation", type=_whole(1, MAX_STEPS), default=1, help="record every N-th step")
     run.add_argument("--allow-nonfinite", action="store_true",
                      help="run on when an output is NaN or infinite (default: the run fails there)")
     run.add_argument("--checkpoint-at", type=_real(), nargs="+", metavar="T",
@@ -276,20 +259,36 @@ def main(argv: list[str] | None = None) -> int:
     return _dispatch(args)
 
 
+def one_line(message: str) -> str:
+    """``message`` on one line: its lines joined with "; "."""
+    return "; ".join(line.strip() for line in str(message).splitlines() if line.strip())
+
+
+def _not_a_reported_failure(record: logging.LogRecord) -> bool:
+    """False for the error records of a run and of its FMUs: the failure they log reaches
+    the user as the command's one line (which quotes the FMU's last messages)."""
+    return not (record.levelno >= logging.ERROR
+                and (record.name == "aerofmu.run" or record.name.startswith("aerofmu.fmu.")))
+
+
 def _dispatch(args) -> int:
     """Run the command; map every failure to one message and an exit status."""
     from .component import ComponentFailure
     from .run import Interrupted, interruptible
 
     debug = getattr(args, "debug", False)
+    handler = logging.StreamHandler()
+    if not debug:    # a failure is reported once, by the one line below, which names it
+        handler.addFilter(_not_a_reported_failure)
     logging.basicConfig(level=logging.DEBUG if debug else logging.WARNING,
-                        format="%(levelname)s %(name)s: %(message)s")
-    command = f"aerofmu {args.command}"
+                        format="%(levelname)s %(name)s: %(message)s", handlers=[handler])
+    sub = getattr(args, f"{args.command.replace('-', '_')}_command", None)
+    command = f"aerofmu {args.command}{f' {sub}' if sub else ''}"
 
     def fail(status: int, message: str) -> int:
         if debug:
             traceback.print_exc()
-        print(f"{command}: {message}", file=sys.stderr)
+        print(f"{command}: {one_line(message)}", file=sys.stderr)
         return status
 
     try:

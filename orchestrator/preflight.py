@@ -25,6 +25,7 @@ from .system import System, SystemDefinitionError
 #: times the largest step divisor. At the master's few microseconds per FMU step this
 #: is minutes to hours of wall time; more is almost certainly a mistaken step size.
 MAX_STEPS = 100_000_000
+MAX_CHECKPOINTS = 1000                 #: checkpoint times of one run (each is a file)
 FMI2_INTEGER = (-2**31, 2**31 - 1)     # fmi2Integer is a C int
 COUPLED = ("Real", "Integer", "Boolean", "String", "Enumeration")
 
@@ -100,6 +101,9 @@ def check_run(system: System, *, stop_time, options, parameters: dict | None, ou
             given[name] = typed
     _check_names(system, interfaces, record, scenario)
     times = sorted(finite(t, "checkpoint time") for t in checkpoint_at or ())
+    if len(times) > MAX_CHECKPOINTS:
+        raise SystemDefinitionError(f"--checkpoint-at: {len(times)} checkpoint times, more than the "
+                                    f"limit of {MAX_CHECKPOINTS}")
     plan = RunPlan(stop, step, given, interfaces, checkpoint_at=times)
     if resume is not None:
         from . import checkpoint

@@ -24,8 +24,10 @@ PAIR = REPO / "ssp" / "oscillator_pair.ssp"
 
 
 @pytest.fixture
-def aerofmu(capsys, caplog):
-    """``aerofmu(*argv)`` -> (exit status, stdout, stderr); asserts no traceback anywhere."""
+def aerofmu(capsys, caplog, tmp_path, monkeypatch):
+    """``aerofmu(*argv)`` -> (exit status, stdout, stderr) in a scratch folder (a run writes
+    results/<system>.h5 there by default); asserts no traceback anywhere."""
+    monkeypatch.chdir(tmp_path)
 
     def run(*argv):
         caplog.clear()
@@ -241,8 +243,9 @@ def test_check_swap_inspects_the_replacement_before_anything(aerofmu, tmp_path):
     refused(aerofmu, r"aerofmu check-swap: not a safe FMU archive: Evil\.fmu: entry .* would be written outside",
             "check-swap", PAIR, f"a={evil}")
     refused(aerofmu, r"swap 'a' must be NAME=VALUE", "check-swap", PAIR, "a")
-    code, out, _ = aerofmu("check-swap", PAIR, f"b={tmp_path / 'none.fmu'}")
-    assert code == 1 and "none.fmu: no such FMU file" in out
+    # a replacement that does not exist is bad input (2), not an incompatible FMU (1)
+    refused(aerofmu, r"^aerofmu check-swap: .*none\.fmu: no such FMU file$", "check-swap", PAIR,
+            f"b={tmp_path / 'none.fmu'}")
 
 
 # ---------------------------------------------------------------- SSD values

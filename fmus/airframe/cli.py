@@ -7,10 +7,10 @@ table; ``drag-curve``, ``performance`` and ``modes`` also write PNG figures to `
 from __future__ import annotations
 
 import math
-import sys
 from pathlib import Path
 
-from ..common.isa import G0, atmosphere, cas_from_tas
+from ..arguments import UsageError, data_file, real, whole
+from ..common.isa import ALTITUDE_MAX, ALTITUDE_MIN, G0, atmosphere, cas_from_tas
 from ..common.mass_properties import combine
 from .aircraft import DATA_FILE, load_aircraft
 from .equations_of_motion import FlightModel
@@ -32,22 +32,29 @@ def register(subparsers) -> None:
         _common_options(command)
         command.set_defaults(run=handler)
         if name in ("drag-curve", "performance"):
-            command.add_argument("--from-speed", type=float, default=160.0, help="m/s (TAS)")
-            command.add_argument("--to-speed", type=float, default=260.0, help="m/s (TAS)")
-            command.add_argument("--points", type=int, default=29)
+            command.add_argument("--from-speed", type=_SPEED, default=160.0, help="m/s (TAS)")
+            command.add_argument("--to-speed", type=_SPEED, default=260.0, help="m/s (TAS)")
+            command.add_argument("--points", type=whole(2, MAX_POINTS), default=29,
+                                 help=f"speeds, 2 to {MAX_POINTS}")
         if name == "performance":
-            command.add_argument("--tsfc", type=float, default=1.6e-5,
+            command.add_argument("--tsfc", type=real(positive=True, upper=1e-3), default=1.6e-5,
                                  help="thrust-specific fuel consumption, kg/(N.s)")
-            command.add_argument("--burn", type=float, default=20000.0,
+            command.add_argument("--burn", type=real(positive=True), default=20000.0,
                                  help="fuel burnt over the cruise, kg")
 
 
+MAX_POINTS = 1000                                      #: speeds of a drag curve or table
+_SPEED = real(positive=True, upper=1000.0)             #: TAS, m/s (Mach is checked at the altitude)
+_ANGLE = real(lower=-89.0, upper=89.0)                 #: flight-path angle and bank, deg
+
+
 def _common_options(command) -> None:
-    command.add_argument("--altitude", type=float, default=11000.0, help="m (default 11000)")
-    command.add_argument("--airspeed", type=float, default=230.15, help="TAS, m/s (default 230.15)")
-    command.add_argument("--flight-path-angle", type=float, default=0.0, help="deg")
-    command.add_argument("--bank", type=float, default=0.0, help="deg")
-    command.add_argument("--fuel-mass", type=float, default=None,
+    command.add_argument("--altitude", type=real(lower=ALTITUDE_MIN, upper=ALTITUDE_MAX),
+                         default=11000.0, help="m (default 11000)")
+    command.add_argument("--airspeed", type=_SPEED, default=230.15, help="TAS, m/s (default 230.15)")
+    command.add_argument("--flight-path-angle", type=_ANGLE, default=0.0, help="deg")
+    command.add_argument("--bank", type=_ANGLE, default=0.0, help="deg")
+    command.add_argument("--fuel-mass", type=real(lower=0.0), default=None,
                          help="kg, loaded against the burn sequence (default: the data's)")
     command.add_argument("--dof", type=int, choices=(4, 6), default=4)
     command.add_argument("--data", type=Path, default=DATA_FILE, help="aircraft data file")
@@ -56,13 +63,26 @@ def _common_options(command) -> None:
 
 
 def _model(args) -> FlightModel:
-    data = load_aircraft(args.data)
+    try:
+        data = load_aircraft(data_file(args.data, "--data"))
+    except UsageError:
+        raise
+    except (OSError, ValueError, KeyError, TypeError) as exc:   # not an aircraft data file
+        raise UsageError(f"--data {args.data}: not an aircraft data file ({type(exc).__name__}: "
+                         f"{exc})") from None
+    mach = args.airspeed / atmosphere(args.altitude)[3]
+    if not mach < 1.0:
+        raise UsageError(f"--airspeed {args.airspeed:g} m/s is Mach {mach:.3f} at {args.altitude:g} m;"
+                         " the airframe model is subsonic")
     model = FlightModel(data)
     if args.fuel_mass is None:
         fuel = data.fuel_load()
     else:  # the fuel system's model: the load against the burn sequence at the default pitch
         from ..fuel.default_state import fuel_state
-        fuel = fuel_state(args.fuel_mass)
+        try:
+            fuel = fuel_state(args.fuel_mass)
+        except ValueError as exc:        # more than the tanks hold
+            raise UsageError(f"--fuel-mass {args.fuel_mass:g}: {exc}") from None
     model.set_mass(combine([data.zero_fuel(), fuel]) if fuel.mass > 0.0 else data.zero_fuel())
     return model
 
@@ -74,13 +94,12 @@ def _condition(args) -> str:
 
 
 def _trimmed(model, args):
-    """The trim of the command's condition, or None after printing why there is none."""
+    """The trim of the command's condition (UsageError saying why there is none)."""
     try:
         return trim(model, args.dof, args.altitude, args.airspeed,
                     math.radians(args.flight_path_angle), math.radians(args.bank))
     except TrimError as exc:
-        print(f"no trim at {_condition(args)}: {exc}", file=sys.stderr)
-        return None
+        raise UsageError(f"no trim at {_condition(args)}: {exc}") from None
 
 
 def _print_rows(header, rows, formats) -> None:
@@ -95,8 +114,6 @@ def _print_rows(header, rows, formats) -> None:
 def _trim(args) -> int:
     model = _model(args)
     solution = _trimmed(model, args)
-    if solution is None:
-        return 2
     mp = model.mass_properties
     print(f"{args.dof}-DOF trim at {_condition(args)}, gamma {args.flight_path_angle} deg, "
           f"bank {args.bank} deg")
@@ -129,7 +146,9 @@ def _stability(args) -> int:
 
 
 def _speeds(args):
-    n = max(args.points, 2)
+    if not args.from_speed < args.to_speed:
+        raise UsageError(f"--from-speed {args.from_speed:g} must be below --to-speed {args.to_speed:g}")
+    n = args.points
     return [args.from_speed + (args.to_speed - args.from_speed) * k / (n - 1) for k in range(n)]
 
 
@@ -184,6 +203,9 @@ def _performance(args) -> int:
     altitude, speed, tsfc = args.altitude, args.airspeed, args.tsfc
     m0 = model.mass
     m1 = m0 - args.burn
+    on_board = m0 - load_aircraft(args.data).zero_fuel().mass
+    if args.burn > on_board:
+        raise UsageError(f"--burn {args.burn:g} kg is more than the {on_board:.0f} kg of fuel on board")
     rows = performance.performance_table(model, altitude, _speeds(args), tsfc)
     print(f"Steady performance at h = {altitude:.0f} m, mass {m0:.0f} kg, c = {tsfc:.3g} kg/(N.s)")
     _print_rows(("V m/s", "D kN", "SAR km/kg", "SE s/kg", "stall"),
@@ -223,8 +245,6 @@ def _modes(args) -> int:
     from .plots import mode_variation_figure
     model = _model(args)
     solution = _trimmed(model, args)
-    if solution is None:
-        return 2
     modes = identify_modes(linearise(model, solution, args.dof), args.dof)
     print(f"{args.dof}-DOF modes at {_condition(args)}")
     _print_rows(("mode", "real 1/s", "imag rad/s", "omega_n", "damping", "period s", "T s"),

@@ -6,11 +6,16 @@ table and all but ``design`` write a PNG figure to ``--out``.
 
 from __future__ import annotations
 
-import sys
 from pathlib import Path
 
+from ..arguments import UsageError, real, whole
+from ..common.isa import ALTITUDE_MAX, ALTITUDE_MIN
 from .specification import EngineDesignError
 from .steady import SteadyStateError
+
+MAX_POINTS = 1000          #: points of an operating line
+MAX_DURATION = 600.0       #: s of a throttle transient (30 000 steps of 20 ms)
+_THROTTLE = real(lower=0.0, upper=1.0)
 
 
 def register(subparsers) -> None:
@@ -28,16 +33,20 @@ def register(subparsers) -> None:
         command.add_argument("--out", type=Path, default=Path("results/engine"), help="folder for figures")
         command.set_defaults(run=handler)
         if name != "design":
-            command.add_argument("--altitude", type=float, default=None, help="m")
-            command.add_argument("--mach", type=float, default=None)
+            command.add_argument("--altitude", type=real(lower=ALTITUDE_MIN, upper=ALTITUDE_MAX),
+                                 default=None, help="m")
+            command.add_argument("--mach", type=real(lower=0.0, upper=2.0), default=None,
+                                 help="0 to 2 (the engine FMUs' input range)")
         if name == "operating-line":
             command.add_argument("--along", choices=("throttle", "altitude", "mach"), default="throttle")
-            command.add_argument("--throttle", type=float, default=1.0)
-            command.add_argument("--points", type=int, default=11)
+            command.add_argument("--throttle", type=_THROTTLE, default=1.0, help="0 to 1")
+            command.add_argument("--points", type=whole(2, MAX_POINTS), default=11,
+                                 help=f"2 to {MAX_POINTS}")
         if name == "transient":
-            command.add_argument("--from-throttle", type=float, default=0.0)
-            command.add_argument("--to-throttle", type=float, default=1.0)
-            command.add_argument("--duration", type=float, default=15.0, help="s")
+            command.add_argument("--from-throttle", type=_THROTTLE, default=0.0, help="0 to 1")
+            command.add_argument("--to-throttle", type=_THROTTLE, default=1.0, help="0 to 1")
+            command.add_argument("--duration", type=real(positive=True, upper=MAX_DURATION),
+                                 default=15.0, help=f"s, at most {MAX_DURATION:g}")
 
 
 def _system(args):
@@ -70,15 +79,14 @@ def _operating_line(args) -> int:
     system = _system(args)
     altitude = 11000.0 if args.altitude is None else args.altitude
     mach = 0.78 if args.mach is None else args.mach
-    n = max(2, args.points)
+    n = args.points
     values = {"throttle": [k / (n - 1) for k in range(n)],
               "altitude": [12000.0 * k / (n - 1) for k in range(n)],
               "mach": [0.85 * k / (n - 1) for k in range(n)]}[args.along]
     try:
         points = operating_line(system, args.along, values, altitude, mach, args.throttle)
     except (SteadyStateError, EngineDesignError) as exc:
-        print(f"no operating line: {exc}", file=sys.stderr)
-        return 2
+        raise UsageError(f"no operating line: {exc}") from None
     print(f"{args.engine} steady operating line against {args.along} (altitude {altitude:.0f} m, "
           f"Mach {mach:.2f}, throttle {args.throttle:.2f} where fixed)")
     print(f"{args.along:>10}{'F_N kN':>10}{'fuel kg/s':>11}{'TSFC mg/Ns':>12}{'N_HP':>8}{'N_LP':>8}"
@@ -102,8 +110,7 @@ def _transient(args) -> int:
     try:
         result = throttle_step(system, altitude, mach, args.from_throttle, args.to_throttle, args.duration)
     except SteadyStateError as exc:
-        print(f"no steady start: {exc}", file=sys.stderr)
-        return 2
+        raise UsageError(f"no steady start: {exc}") from None
     print(f"{args.engine}: throttle {args.from_throttle:.2f} -> {args.to_throttle:.2f} at "
           f"{altitude:.0f} m, Mach {mach:.2f}")
     print(f"  net thrust {result.net_thrust[0] / 1e3:.3f} -> {result.net_thrust[-1] / 1e3:.3f} kN, "

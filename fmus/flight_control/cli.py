@@ -12,6 +12,9 @@ import math
 import tomllib
 from pathlib import Path
 
+from ..arguments import real
+
+MAX_TIME = 3600.0      #: s of a closed-loop response
 DATA_FILE = Path(__file__).resolve().parent.parent / "data" / "flight_control.toml"
 
 
@@ -21,9 +24,12 @@ def register(subparsers) -> None:
     design = commands.add_parser("design", help="derive the gains from the airframe's linear model")
     design.set_defaults(run=_design)
     response = commands.add_parser("response", help="linear closed-loop altitude and heading steps")
-    response.add_argument("--altitude-step", type=float, default=100.0, help="m")
-    response.add_argument("--heading-step", type=float, default=10.0, help="deg")
-    response.add_argument("--time", type=float, default=120.0, help="s")
+    response.add_argument("--altitude-step", type=real(lower=-10000.0, upper=10000.0), default=100.0,
+                          help="m, -10000 to 10000")
+    response.add_argument("--heading-step", type=real(lower=-180.0, upper=180.0), default=10.0,
+                          help="deg, -180 to 180")
+    response.add_argument("--time", type=real(positive=True, upper=MAX_TIME), default=120.0,
+                          help=f"s, at most {MAX_TIME:g}")
     response.add_argument("--out", default="flight_control_response.png")
     response.set_defaults(run=_response)
 

@@ -3,8 +3,14 @@ generated default fuel state of the data file."""
 
 from __future__ import annotations
 
+import argparse
 import math
 from pathlib import Path
+
+from ..arguments import UsageError, real, whole
+
+MAX_POINTS = 1000          #: rows of a fuel schedule
+MAX_PITCHES = 50           #: curves of a height-volume figure
 
 
 def register(subparsers) -> None:
@@ -26,10 +32,13 @@ def register(subparsers) -> None:
             command.add_argument("--pitches", default="-20,-10,0,10,20,30,40",
                                  help="deg, comma separated")
         if name == "schedule":
-            command.add_argument("--points", type=int, default=15)
+            command.add_argument("--points", type=whole(2, MAX_POINTS), default=15,
+                                 help=f"fuel masses, 2 to {MAX_POINTS}")
         if name == "view":
-            command.add_argument("--fill", type=float, default=0.5, help="fraction of each tank's volume")
-            command.add_argument("--pitch", type=float, default=0.0, help="deg")
+            command.add_argument("--fill", type=real(lower=0.0, upper=1.0), default=0.5,
+                                 help="fraction of each tank's volume, 0 to 1")
+            command.add_argument("--pitch", type=real(lower=-90.0, upper=90.0), default=0.0,
+                                 help="deg, -90 to 90")
 
 
 def _data():
@@ -41,8 +50,10 @@ def _height_volume(args) -> int:
     from .analysis import height_volume
     from .plots import height_volume_figure
     data = _data()
+    if args.tank not in data.tanks:
+        raise UsageError(f"--tank {args.tank!r}: no such tank; the tanks are {', '.join(data.tanks)}")
     tank = data.tanks[args.tank]
-    pitches = [math.radians(float(p)) for p in args.pitches.split(",")]
+    pitches = [math.radians(p) for p in _pitches(args.pitches)]
     curves = height_volume(tank, pitches)
     print(f"tank {tank.name}: capacity {tank.capacity:.3f} m3")
     for pitch, (volumes, heights) in curves.items():
@@ -50,6 +61,17 @@ def _height_volume(args) -> int:
               f"half-volume height {heights[len(heights) // 2]:.3f} m")
     print(height_volume_figure(curves, tank.name, args.out / f"height_volume_{tank.name}.png"))
     return 0
+
+
+def _pitches(text: str) -> list[float]:
+    """The --pitches list: 1 to MAX_PITCHES numbers in [-90, 90] deg."""
+    items = text.split(",")
+    if len(items) > MAX_PITCHES:
+        raise UsageError(f"--pitches: {len(items)} pitches, more than {MAX_PITCHES}")
+    try:
+        return [real(lower=-90.0, upper=90.0)(item.strip()) for item in items]
+    except argparse.ArgumentTypeError as exc:
+        raise UsageError(f"--pitches {text!r}: {exc}") from None
 
 
 def _schedule(args) -> int:

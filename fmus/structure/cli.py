@@ -13,7 +13,9 @@ from pathlib import Path
 
 import numpy as np
 
-from .components import available, load_structure
+from ..arguments import UsageError, data_file, whole
+from .components import StructureDataError, available
+from .components import load_structure as _load
 from .inertia import coupling_matrices, generalised_inertia, stiffness
 from .modes import DEFAULT_DAMPING_RATIO, mode_name, structure_modes
 
@@ -33,7 +35,22 @@ def register(subparsers) -> None:
                              help="folder for the figures")
         command.set_defaults(run=handler)
         if name == "modes":
-            command.add_argument("--count", type=int, default=20, help="elastic modes listed")
+            command.add_argument("--count", type=whole(1, 10000), default=20,
+                                 help="elastic modes listed, 1 to 10000")
+
+
+def load_structure(model: str):
+    """The structure ``--model`` names: a shipped one, or a regular .toml file below the size
+    limit; UsageError naming the argument otherwise."""
+    if model not in available():
+        path = data_file(model, "--model")
+        if path.suffix != ".toml":
+            raise UsageError(f"--model {model}: neither a shipped structure ({', '.join(available())}) "
+                             "nor a .toml file")
+    try:
+        return _load(model)
+    except StructureDataError as exc:
+        raise UsageError(f"--model {model}: {exc}") from None
 
 
 def _components(args) -> int:

@@ -52,6 +52,11 @@ class StepError(Exception):
     """
 
 
+class ParameterProblems(ValueError):
+    """The problems :meth:`UnitSlave.check` found: reported as they are, without the
+    source line the toolkit raised them at (which says nothing to the user)."""
+
+
 class _InvalidState:
     """What deserialising bad bytes yields; setting it is reported as an error."""
 
@@ -160,6 +165,10 @@ class UnitSlave(Fmi2Slave):
         self.log(f"{self.instance_name}: {message}", Fmi2Status.error)
 
     def _fail(self, where: str, exc: BaseException) -> None:
+        if isinstance(exc, ParameterProblems):
+            self._failure = f"{where} failed: {exc}"
+            self.error(self._failure)
+            return
         summary = "".join(traceback.format_exception_only(type(exc), exc)).strip()
         origin = traceback.extract_tb(exc.__traceback__)[-1:] if exc.__traceback__ else []
         at = f" (at {origin[0].filename.rsplit('/', 1)[-1]}:{origin[0].lineno})" if origin else ""
@@ -180,7 +189,7 @@ class UnitSlave(Fmi2Slave):
         try:
             problems = self.check()
             if problems:
-                raise ValueError("; ".join(problems))
+                raise ParameterProblems("; ".join(problems))
             self.setup()
             self._check_outputs(None)
             self._phase = "stepping"
@@ -306,7 +315,7 @@ class UnitSlave(Fmi2Slave):
             if self._phase == "initialization":
                 problems = self.check()
                 if problems:
-                    raise ValueError("; ".join(problems))
+                    raise ParameterProblems("; ".join(problems))
                 self.setup()
             elif self._phase == "stepping":
                 self.update()

@@ -10,7 +10,10 @@ from __future__ import annotations
 
 import argparse
 import math
+import sys
 from pathlib import Path
+
+from fmus.arguments import real
 
 
 def register(commands, debug_flag) -> None:
@@ -23,7 +26,8 @@ def register(commands, debug_flag) -> None:
     fly.add_argument("--out", default="flights", help="folder for results and figures (default: flights/)")
     fly.add_argument("--payload", type=_mass, help="payload mass in kg (default: the system's 20 000)")
     fly.add_argument("--fuel", type=_mass, help="fuel on board in kg (default: the system's 25 000)")
-    fly.add_argument("--stop-time", type=_mass, help="end the flight earlier, in s")
+    fly.add_argument("--stop-time", type=real(positive=True),
+                     help="end the flight earlier, in s (> 0; default: the flight's own)")
     fly.add_argument("--list", action="store_true", help="list the flights and stop")
     fly.add_argument("--no-progress", dest="progress", action="store_false", help="no progress bar")
     debug_flag(fly)
@@ -55,4 +59,7 @@ def _fly(args) -> int:
     result = fly(args.flight, args.engine, Path(args.out), loading=loading,
                  progress=None if args.progress else False, stop_time=args.stop_time)
     print(summary_text(result))
+    if not result.run.ok:   # the summary is on stdout; the failure is one line on stderr
+        from ..cli import one_line
+        print(f"aerofmu fly: {one_line(result.run.reason)}", file=sys.stderr)
     return 0 if result.run.ok else 1

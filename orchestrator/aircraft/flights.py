@@ -120,7 +120,7 @@ def fly(name: str, engine: str = "turbofan", out: Path = Path("flights"), *,
     setup_time = time.perf_counter() - started
     output = out / f"{name}_{engine}.h5"
     record = RECORDED + [v for figure in flight.figures for v in figure]
-    run = simulate(system, stop_time=stop_time or flight.stop_time,
+    run = simulate(system, stop_time=flight.stop_time if stop_time is None else stop_time,
                    options=OPTIONS,
                    parameters=flight.parameters, scenario=flight.scenario, output=output,
                    record=sorted(set(record)), decimation=flight.decimation, progress=progress)

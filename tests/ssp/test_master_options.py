@@ -40,7 +40,8 @@ def test_the_settings_are_written_as_an_annotation_and_read_back(tuned_pair):
     assert load_system(tuned_pair).master_options == {"algorithm": "jacobi", "extrapolation": 1}
 
 
-def test_a_run_uses_them_unless_the_command_line_says_otherwise(tuned_pair, tmp_path, capsys):
+def test_a_run_uses_them_unless_the_command_line_says_otherwise(tuned_pair, tmp_path, capsys, monkeypatch):
+    monkeypatch.chdir(tmp_path)     # the default results file goes to results/ here
     report = tmp_path / "report.json"
     assert main(["run", str(tuned_pair), "--stop-time", "0.05", "--no-progress", "--report", str(report)]) == 0
     first = json.loads(report.read_text())
