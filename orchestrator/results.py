@@ -283,6 +283,12 @@ def _read_hdf5(path: Path) -> Results:
     except OSError as exc:
         raise ResultsError(f"{path}: not a readable HDF5 file ({exc})") from None
     with file:
+        # with swmr=True HDF5 skips its own check of the end of file: a truncated file would
+        # read as zeros (a writer's file is never shorter than the size it records, measured)
+        size, recorded = path.stat().st_size, file.id.get_filesize()
+        if size < recorded:
+            raise ResultsError(f"{path}: truncated or damaged HDF5 file ({size} bytes of the "
+                               f"{recorded} it records)")
         missing = [key for key in ("time", "values") if key not in file]
         missing += [key for key in ("names", "units", "metadata") if key not in file.attrs]
         if missing:
@@ -294,6 +300,8 @@ def _read_hdf5(path: Path) -> Results:
         units = [str(unit) or None for unit in file.attrs["units"]]
         values = file["values"][:rows]
         metadata = json.loads(file.attrs["metadata"])
+    if not (np.diff(time[:rows]) > 0).all():
+        raise ResultsError(f"{path}: damaged results file (its times do not increase)")
     return Results(time[:rows], names, units, values.reshape(rows, len(names)), metadata, path)
 
 

@@ -232,3 +232,36 @@ def test_files_that_are_not_results_are_refused_naming_them(tmp_path):
     csv.write_text("t,x\n0,1\n")
     with pytest.raises(ResultsError, match=rf"{csv}: the first line must start with 'time,'"):
         read_results(csv)
+
+
+@pytest.mark.parametrize("kept", [5000, 20000, 38000])
+def test_a_truncated_hdf5_file_is_an_error_naming_it_not_zeros(tmp_path, kept, capsys):
+    """The first bytes of a results file read (with swmr=True) as rows of zeros, and
+    ``aerofmu plot`` drew them with exit status 0 (issue 17, item 9)."""
+    from orchestrator.cli import main
+
+    whole = tmp_path / "whole.h5"
+    with open_writer(whole, NAMES, UNITS) as writer:
+        for i in range(1001):
+            writer.write(i * 0.01, _row(i))
+    assert whole.stat().st_size > kept
+    cut = tmp_path / "cut.h5"
+    cut.write_bytes(whole.read_bytes()[:kept])
+    with pytest.raises(ResultsError, match=rf"^{cut}: truncated or damaged HDF5 file \({kept} bytes of the "
+                                           rf"{whole.stat().st_size} it records\)$"):
+        read_results(cut)
+    assert main(["plot", str(cut), "airframe.*"]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith(f"aerofmu plot: {cut}: truncated") and err.count("\n") == 1
+    assert not cut.with_suffix(".png").exists()
+
+
+def test_rows_of_zeros_after_the_first_are_damage(tmp_path):
+    path = tmp_path / "zeros.h5"
+    with open_writer(path, NAMES, UNITS) as writer:
+        for i in range(3):
+            writer.write(i * 0.01, _row(i))
+    with h5py.File(path, "r+") as file:
+        file["time"][2] = 0.0
+    with pytest.raises(ResultsError, match=rf"{path}: damaged results file \(its times do not increase\)"):
+        read_results(path)
