@@ -25,8 +25,10 @@ HDF5 (``.h5``, ``.hdf5``)
 from __future__ import annotations
 
 import difflib
+import fcntl
 import json
 import math
+import os
 import time as _time
 from collections import Counter
 from dataclasses import dataclass, field
@@ -54,7 +56,7 @@ class ResultWriter:
 
     def __init__(self, path: Path, names: Sequence[str], units: Sequence[str | None], *,
                  decimation: int = 1, flush_seconds: float = 1.0,
-                 metadata: Mapping[str, Any] | None = None):
+                 metadata: Mapping[str, Any] | None = None, claim: OutputClaim | None = None):
         self.path = path
         self.names = list(names)
         self.units = list(units)
@@ -68,7 +70,12 @@ class ResultWriter:
         self._times: list[float] = []
         self._rows: list = []
         self._closed = False
-        self._open_file()
+        self._claim = claim if claim is not None else OutputClaim(path)
+        try:
+            self._open_file()
+        except BaseException:
+            self._claim.release()
+            raise
         self._next_flush = _time.perf_counter() + flush_seconds   # counted from an open file
 
     def write(self, time: float, values: Sequence[float], force: bool = False) -> None:
@@ -113,7 +120,10 @@ class ResultWriter:
             self.flush()
         finally:
             self._closed = True
-            self._file.close()
+            try:
+                self._file.close()
+            finally:
+                self._claim.release()
 
     def __enter__(self) -> ResultWriter:
         return self
@@ -180,11 +190,14 @@ class Hdf5ResultWriter(ResultWriter):
 
 def open_writer(path: str | Path, names: Sequence[str], units: Sequence[str | None], *,
                 decimation: int = 1, flush_seconds: float = 1.0,
-                metadata: Mapping[str, Any] | None = None) -> ResultWriter:
+                metadata: Mapping[str, Any] | None = None,
+                claim: OutputClaim | None = None) -> ResultWriter:
     """A writer for ``path``, in the format its suffix names (``.csv``, ``.h5``, ``.hdf5``).
 
     ``names`` are the recorded variables ("airframe.altitude"; time is always the first
     column), ``units`` a parallel list (str or None). Missing parent folders are created.
+    The writer holds an :class:`OutputClaim` on ``path`` (``claim``, taken earlier, or its
+    own) until :meth:`~ResultWriter.close`; a path another process writes is refused.
     """
     path = Path(path)
     writer_class = _writer_class(path)
@@ -207,7 +220,7 @@ def open_writer(path: str | Path, names: Sequence[str], units: Sequence[str | No
     except (TypeError, ValueError) as exc:
         raise ResultsError(f"{path}: metadata is not JSON-serialisable ({exc})") from None
     return writer_class(path, names, units, decimation=decimation,
-                        flush_seconds=flush_seconds, metadata=metadata)
+                        flush_seconds=flush_seconds, metadata=metadata, claim=claim)
 
 
 @dataclass
@@ -321,6 +334,54 @@ def _checked_suffix(path: Path) -> str:
         raise ResultsError(f"{path}: unknown results format {path.suffix or '(no suffix)'!r}; "
                            f"use one of {', '.join(CSV_SUFFIXES + HDF5_SUFFIXES)}")
     return suffix
+
+
+class OutputClaim:
+    """An exclusive ``flock`` on the lock file ``.<name>.lock`` beside a results file,
+    taken before the file is truncated: a second run writing the same results (another
+    process) is refused, so two runs never interleave their rows. The lock ends with
+    :meth:`release` (the lock file removed) or with the process, also when it is killed.
+    A separate file, because HDF5 readers lock the results file itself (a lock there would
+    keep them from reading a live run); a lock taken on a lock file removed meanwhile is
+    taken again on the new one."""
+
+    def __init__(self, path: str | Path):
+        self.path = Path(path)
+        self.lock = self.path.with_name(f".{self.path.name}.lock")
+        try:
+            self.path.parent.mkdir(parents=True, exist_ok=True)
+            while True:
+                descriptor = os.open(self.lock, os.O_RDWR | os.O_CREAT | os.O_CLOEXEC, 0o666)
+                try:
+                    fcntl.flock(descriptor, fcntl.LOCK_EX | fcntl.LOCK_NB)
+                except BlockingIOError:
+                    os.close(descriptor)
+                    raise ResultsError(f"{self.path}: another run is writing these results; "
+                                       "choose another output") from None
+                try:
+                    if os.stat(self.lock).st_ino == os.fstat(descriptor).st_ino:
+                        break
+                except FileNotFoundError:
+                    pass
+                os.close(descriptor)        # its holder removed it meanwhile: lock the new one
+        except OSError as exc:
+            raise ResultsError(f"cannot write results to {self.path}: {exc.strerror or exc}") from None
+        self._descriptor: int | None = descriptor
+
+    def release(self) -> None:
+        """Remove the lock file and end the lock; calling it again does nothing."""
+        if self._descriptor is not None:
+            try:
+                self.lock.unlink(missing_ok=True)
+            finally:
+                os.close(self._descriptor)
+                self._descriptor = None
+
+    def __enter__(self) -> OutputClaim:
+        return self
+
+    def __exit__(self, *exc_info) -> None:
+        self.release()
 
 
 def _open_for_writing(path: Path, mode: str, **options):

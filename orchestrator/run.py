@@ -29,6 +29,7 @@ from .archive import ArchiveError, ExtractionPool
 from .component import ComponentFailure
 from .master import Master, MasterOptions
 from .preflight import check_run
+from .results import OutputClaim
 from .system import System, SystemDefinitionError
 
 log = logging.getLogger("aerofmu.run")
@@ -206,11 +207,13 @@ def simulate(system: System | str | Path, *, stop_time: float | None = None,
                          output=output, decimation=decimation, checkpoint_at=checkpoint_at,
                          checkpoint_dir=checkpoint_dir, resume=resume, report=report,
                          record=record, scenario=scenario)
+        # the results file is ours before anything runs: a second run writing it is refused
+        claim = OutputClaim(output) if output is not None else contextlib.nullcontext()
         # NaN and inf are reported by the run's own check (or allowed), not as numpy warnings
-        with ExtractionPool() as pool, np.errstate(over="ignore", invalid="ignore"):
+        with claim, ExtractionPool() as pool, np.errstate(over="ignore", invalid="ignore"):
             unpacked = _unpacked(system, pool)
             return _run(unpacked, pool, plan, options, scenario, output, record, decimation,
-                        checkpoint_dir, progress, guard, allow_nonfinite)
+                        checkpoint_dir, progress, guard, allow_nonfinite, claim)
 
 
 def _unpacked(system: System, pool: ExtractionPool) -> System:
@@ -229,7 +232,7 @@ def _unpacked(system: System, pool: ExtractionPool) -> System:
 
 def _run(system: System, pool: ExtractionPool, plan, options: MasterOptions, scenario, output,
          record, decimation, checkpoint_dir, progress, guard: SignalGuard,
-         allow_nonfinite: bool = False) -> RunResult:
+         allow_nonfinite: bool = False, claim: OutputClaim | None = None) -> RunResult:
     stop = plan.stop_time
     started = clock.perf_counter()
     result = RunResult("failed", system.start_time)
@@ -263,7 +266,8 @@ def _run(system: System, pool: ExtractionPool, plan, options: MasterOptions, sce
                 strings = _string_outputs(master, record)
                 if strings:
                     metadata["string_outputs_at_start"] = strings
-            writer = open_writer(Path(output), names, units, decimation=decimation, metadata=metadata)
+            writer = open_writer(Path(output), names, units, decimation=decimation, metadata=metadata,
+                                 claim=claim)
             result.output = Path(output)
         from .progress import Progress
         bar = Progress(stop, enabled=progress, start_time=master.time)

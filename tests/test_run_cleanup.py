@@ -12,6 +12,7 @@ import sys
 import tempfile
 import time
 
+import numpy as np
 import pytest
 
 from conftest import REPO
@@ -84,3 +85,42 @@ def test_a_signal_ends_a_run_as_a_failure_does(tmp_path, signum):
     assert len(results.time) > 10
     assert results.time[-1] == pytest.approx(float(reached.group(1)), rel=1e-5)   # printed to 6 digits
     assert list(scratch.iterdir()) == []                 # extraction folders removed
+
+
+@pytest.mark.parametrize("suffix", [".h5", ".csv"])
+def test_a_second_run_writing_the_same_output_is_refused_and_the_first_file_stays_whole(tmp_path, suffix):
+    """Two runs writing one --output both exited 0 and left 17 rows of 10 001 (HDF5) or an
+    unreadable CSV (issue 17, item 8): the second is refused before it runs."""
+    output = tmp_path / f"same{suffix}"
+
+    def start(stop_time):
+        return subprocess.Popen(
+            [sys.executable, "-m", "orchestrator.cli", "run", str(PAIR), "--stop-time", stop_time, "--step",
+             "1e-3", "--output", str(output), "--no-progress"],
+            cwd=REPO, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+
+    first = start("1e5")
+    try:
+        deadline = time.monotonic() + 120
+        while time.monotonic() < deadline and first.poll() is None:   # rows on disk: it is stepping
+            if output.exists() and output.stat().st_size > 20000:
+                break
+            time.sleep(0.05)
+        assert first.poll() is None, first.communicate()
+        second = start("1")
+        out, err = second.communicate(timeout=120)
+        assert second.returncode == 2, (out, err)
+        assert err == f"aerofmu run: {output}: another run is writing these results; choose another output\n"
+        assert first.poll() is None                       # the first goes on, undisturbed
+        first.send_signal(signal.SIGTERM)
+        stdout, stderr = first.communicate(timeout=60)
+    finally:
+        if first.poll() is None:
+            first.kill()
+    assert first.returncode == 128 + signal.SIGTERM, (stdout, stderr)
+    reached = float(re.match(r"interrupted at t = (\S+) s", stdout).group(1))
+    results = read_results(output)                        # every row of the first run, in order
+    assert results.time[0] == 0.0 and (np.diff(results.time) > 0).all()
+    assert results.time[-1] == pytest.approx(reached, rel=1e-5)
+    assert len(results.time) == round(results.time[-1] / 1e-3) + 1
+    assert sorted(p.name for p in tmp_path.iterdir()) == [output.name]   # the lock file is gone
