@@ -6,13 +6,16 @@ trigger state) encoded with the toolkit's exact state codec, plus the identity o
 component (name and FMU guid), the parameter values and the coupling options, so a
 checkpoint is only restored into the system it came from (:meth:`Checkpoint.check_fits`
 lists every difference, before any FMU is instantiated). ``states/<component>.bin``
-holds each FMU's fmi2SerializeFMUstate bytes. Restoring sets all of it back, so a
+holds each FMU's fmi2SerializeFMUstate bytes, and ``checkpoint.json`` records for each the
+component's FMU guid, the size and the SHA-256 (:func:`load` refuses a state file that is
+not the one saved for its component). Restoring sets all of it back, so a
 resumed run continues bit-identically. A checkpoint is written to a partial file of a
 name no other run uses, then renamed.
 """
 
 from __future__ import annotations
 
+import hashlib
 import math
 import os
 import tempfile
@@ -80,9 +83,12 @@ def save(master: Master, path: str | Path, extra: dict | None = None) -> Path:
             states[name] = bytes(c.call("serializeFMUstate", master.time, handle))
         finally:
             c.call("freeFMUstate", master.time, handle)
+    guids = {name: c.instance.model_description.guid for name, c in master.components.items()}
     document = {"master": _master_state(master), "extra": extra or {},
-                "components": {name: c.instance.model_description.guid
-                               for name, c in master.components.items()},
+                "components": guids,
+                # each state file named by its component and FMU, and its digest
+                "states": {name: {"guid": guids[name], "bytes": len(data), "sha256": _digest(data)}
+                           for name, data in states.items()},
                 "parameters": parameter_values(master.system, master.parameters),
                 "options": {key: getattr(master.options, key) for key in MATCHING_OPTIONS}}
     handle, partial = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".partial", dir=path.parent)
@@ -143,6 +149,9 @@ class Checkpoint:
         if not self.time < stop_time:
             raise CheckpointError(f"{self.path}: the checkpoint is at t = {self.time:g} s, "
                                   f"not before the stop time {stop_time:g} s")
+        if not self.time >= system.start_time:
+            raise CheckpointError(f"{self.path}: the checkpoint is at t = {self.time:g} s, "
+                                  f"before the start time {system.start_time:g} s")
 
 
 def _same(a, b) -> bool:
@@ -175,6 +184,8 @@ def load(path: str | Path) -> Checkpoint:
         raise CheckpointError(f"{path}: not a checkpoint (no checkpoint.json)")
     try:
         document = codec.loads(entries["checkpoint.json"], FORMAT_GUID)
+    except RecursionError:
+        raise CheckpointError(f"{path}: checkpoint.json is damaged (nested too deeply)") from None
     except (codec.StateError, ValueError, KeyError, TypeError) as exc:
         raise CheckpointError(f"{path}: checkpoint.json is damaged ({exc})") from None
     if not isinstance(document, dict) or not isinstance(document.get("master"), dict) \
@@ -183,11 +194,63 @@ def load(path: str | Path) -> Checkpoint:
     missing = [key for key in _MASTER_KEYS if key not in document["master"]]
     if missing:
         raise CheckpointError(f"{path}: checkpoint.json has no master entry {', '.join(missing)}")
-    if not isinstance(document["master"]["time"], float) or not math.isfinite(document["master"]["time"]):
-        raise CheckpointError(f"{path}: checkpoint.json: the time is not a finite number")
+    _check_master(path, document["master"])
     states = {name[len("states/"):-len(".bin")]: data for name, data in entries.items()
               if name.startswith("states/") and name.endswith(".bin")}
+    _check_states(path, document, states)
     return Checkpoint(path, document, states)
+
+
+def _digest(data: bytes) -> str:
+    return hashlib.sha256(data).hexdigest()
+
+
+def _check_master(path: Path, state: dict) -> None:
+    """The master's entries a restore sets: of their types, finite where they must be."""
+    for key in ("time", "step_size"):
+        value = state[key]
+        if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+            raise CheckpointError(f"{path}: checkpoint.json: the master's {key} {value!r} is not a finite number")
+    if not state["step_size"] > 0:
+        raise CheckpointError(f"{path}: checkpoint.json: the master's step_size {state['step_size']!r} "
+                              "is not positive")
+    for key in ("Y", "U", "Y_start", "Y_previous"):
+        value = state[key]
+        if value is None and key == "Y_previous":
+            continue
+        try:
+            vector = np.asarray(value, dtype=float)
+        except (TypeError, ValueError):
+            vector = None
+        if vector is None or vector.ndim != 1:
+            raise CheckpointError(f"{path}: checkpoint.json: the master's {key} is not a vector of numbers")
+        if key != "U" and len(vector) != len(state["Y"]):
+            raise CheckpointError(f"{path}: checkpoint.json: the master's {key} has {len(vector)} values, "
+                                  f"Y {len(state['Y'])}")
+
+
+def _check_states(path: Path, document: dict, states: dict[str, bytes]) -> None:
+    """Each states/<component>.bin is the state the checkpoint recorded for that component
+    and FMU (size and SHA-256): a damaged file, or two swapped, are refused here, before
+    anything is instantiated."""
+    recorded = document.get("states")
+    if not isinstance(recorded, dict):
+        raise CheckpointError(f"{path}: checkpoint.json does not record its state files "
+                              "(written by an older aerofmu?)")
+    unrecorded = sorted(set(states) - set(recorded))
+    if unrecorded:
+        raise CheckpointError(f"{path}: states/{unrecorded[0]}.bin is not recorded in checkpoint.json")
+    for name, entry in recorded.items():
+        if not isinstance(entry, dict) or entry.get("guid") != document["components"].get(name):
+            raise CheckpointError(f"{path}: checkpoint.json: the state of component {name!r} names "
+                                  "another FMU than the component")
+        data = states.get(name)
+        if data is None:
+            continue                      # check_fits names a missing state of this run
+        if len(data) != entry.get("bytes") or _digest(data) != entry.get("sha256"):
+            raise CheckpointError(f"{path}: states/{name}.bin is not the state saved for component "
+                                  f"{name!r} (FMU {entry.get('guid')}): damaged, or another "
+                                  "component's")
 
 
 def restore(master: Master, checkpoint: Checkpoint | str | Path) -> dict:

@@ -327,9 +327,29 @@ def damaged_checkpoint(saved, path, edit):
     (lambda e: {**e, "checkpoint.json": e["checkpoint.json"].replace(b'"time_compensation"', b'"other"')},
      r"checkpoint\.json has no master entry time_compensation"),
     (lambda e: {**e, "../x": b""}, r"entry '\.\./x' would be written outside"),
+    # issue 17, item 12: everything a resume reads is checked before anything is instantiated
+    (lambda e: {**e, "checkpoint.json": b"[" * 100000 + b"]" * 100000},
+     r"checkpoint\.json is damaged \(nested too deeply\)"),
+    (lambda e: {**e, "checkpoint.json": e["checkpoint.json"].replace(b'"time":0.5', b'"time":-5.0', 1)},
+     r"the checkpoint is at t = -5 s, before the start time 0 s"),
+    (lambda e: {**e, "checkpoint.json": e["checkpoint.json"].replace(b'"time":0.5', b'"time":1.5', 1)},
+     r"the checkpoint is at t = 1\.5 s, not before the stop time 1 s"),
+    (lambda e: {**e, "checkpoint.json": e["checkpoint.json"].replace(b'"step_size":0.01', b'"step_size":-1', 1)},
+     r"checkpoint\.json: the master's step_size -1 is not positive"),
+    (lambda e: {**e, "states/a.bin": b"garbage"},
+     r"states/a\.bin is not the state saved for component 'a' \(FMU \{.*\}\): damaged, or another component's$"),
+    (lambda e: {**e, "states/a.bin": e["states/b.bin"], "states/b.bin": e["states/a.bin"]},
+     r"states/a\.bin is not the state saved for component 'a'"),
+    (lambda e: {**e, "states/c.bin": e["states/a.bin"]}, r"states/c\.bin is not recorded in checkpoint\.json"),
 ])
-def test_a_damaged_checkpoint_names_what_is_wrong(aerofmu, saved_checkpoint, tmp_path, edit, pattern):
+def test_a_damaged_checkpoint_names_what_is_wrong(aerofmu, saved_checkpoint, tmp_path, edit, pattern, monkeypatch):
+    import orchestrator.run as run_module
+
+    def no_master(*_, **__):
+        raise AssertionError("instantiated")
+
     path = damaged_checkpoint(saved_checkpoint, tmp_path / "damaged.zip", edit)
+    monkeypatch.setattr(run_module, "Master", no_master)
     refused(aerofmu, pattern, *run_pair("--resume", path))
 
 
