@@ -14,9 +14,12 @@ from __future__ import annotations
 
 import fnmatch
 import math
+import os
 import tempfile
 from dataclasses import dataclass, field
 from pathlib import Path
+
+from fmus.arguments import UsageError, data_file
 
 from .ssp.fmu_interface import FmuInterface, FmuVariable, read_fmu_interface
 from .system import System, SystemDefinitionError
@@ -210,7 +213,7 @@ def _typed(variable: FmuVariable, value, label: str):
         raise SystemDefinitionError(f"{label}: {variable.name!r} is of type {kind}, which this master "
                                     "cannot set")
     if kind == "String":
-        return str(value)
+        return _file_name_checked(str(value), label)
     if kind == "Boolean":
         if isinstance(value, bool):
             return value
@@ -252,6 +255,23 @@ def _typed(variable: FmuVariable, value, label: str):
         raise SystemDefinitionError(f"{label}: {number} is not a value of the enumeration of "
                                     f"{variable.name!r} ({', '.join(variable.enumeration)})")
     return number
+
+
+def _file_name_checked(text: str, label: str) -> str:
+    """A String value that names an existing path must name a regular file of at most
+    ``fmus.arguments.MAX_DATA_FILE_BYTES`` (an FMU reading a file its parameter names, such
+    as an engine map, would otherwise read a device, hang on a FIFO, or read a huge file);
+    any other text (a name the FMU resolves itself) passes."""
+    try:
+        exists = bool(text) and "\0" not in text and os.path.lexists(text)
+    except (OSError, ValueError):
+        exists = False
+    if exists:
+        try:
+            data_file(text, f"{label}: names")
+        except UsageError as exc:
+            raise SystemDefinitionError(str(exc)) from None
+    return text
 
 
 def writable_folder(folder, what: str) -> Path:

@@ -161,3 +161,23 @@ def test_a_unit_refusing_its_parameters_is_one_line_without_a_source_location(tm
     assert process.stderr.count("\n") == 1, process.stderr
     assert process.stderr.startswith("aerofmu fly: ") and "initial_fuel_mass 1000000000.0 kg exceeds" \
         in process.stderr and "slave.py" not in process.stderr, process.stderr
+
+
+def test_a_string_parameter_naming_a_device_fifo_or_folder_is_refused_before_anything_runs(
+        aerofmu, tmp_path, monkeypatch):
+    """``--param engine_1.compressor_map=/dev/zero`` read until MemoryError, a FIFO hung
+    fmi2ExitInitializationMode (issue 17, item 7); the FMU refuses them too (tests/engine/
+    test_maps.py), the master before any FMU is instantiated."""
+    import orchestrator.run as run_module
+
+    def no_master(*_, **__):
+        raise AssertionError("instantiated")
+
+    monkeypatch.setattr(run_module, "Master", no_master)
+    fifo = tmp_path / "map.toml"
+    os.mkfifo(fifo)
+    system = REPO / "ssp" / "generic_transport_turbojet.ssp"
+    for path in ("/dev/zero", fifo, tmp_path):
+        code, out, err = aerofmu("run", system, "--no-progress", "--param", f"engine_1.compressor_map={path}")
+        assert code == 2 and err == (f"aerofmu run: parameter engine_1.compressor_map='{path}': names {path}: "
+                                     "not a regular file\n"), err

@@ -36,12 +36,15 @@ line. The generic maps are smooth parametric forms (``generic_compressor_map``,
 from __future__ import annotations
 
 import math
+import os
+import stat
 import tomllib
 from bisect import bisect_right
 from dataclasses import dataclass
 from pathlib import Path
 
 MAP_DIR = Path(__file__).resolve().parent.parent / "data" / "engine_maps"
+MAX_MAP_BYTES = 1 << 20  #: the largest map file read (the shipped ones are a few kB)
 EFFICIENCY_FLOOR = 0.3  #: efficiencies are never looked up below this (far off-design, windmilling)
 
 
@@ -82,9 +85,8 @@ def _read_map(path: Path) -> MapData:
     if not path.is_absolute() and not path.exists():
         path = MAP_DIR / path
     try:
-        with open(path, "rb") as file:
-            doc = tomllib.load(file)
-    except (OSError, tomllib.TOMLDecodeError) as exc:
+        doc = tomllib.loads(_map_text(path))
+    except (OSError, UnicodeDecodeError, tomllib.TOMLDecodeError) as exc:
         raise MapError(f"map file {path}: {exc}") from None
     kind = doc.get("kind")
     if kind not in ("compressor", "turbine"):
@@ -105,6 +107,25 @@ def _read_map(path: Path) -> MapData:
 
 
 _LOADED: dict[str, MapData] = {}
+
+
+def _map_text(path: Path) -> str:
+    """The text of a map file: a regular file of at most MAX_MAP_BYTES. Opened without
+    blocking (a FIFO) and checked on the open descriptor, so a device, FIFO or folder is
+    never read."""
+    descriptor = os.open(path, os.O_RDONLY | os.O_NONBLOCK | getattr(os, "O_CLOEXEC", 0))
+    try:
+        status = os.fstat(descriptor)
+        if not stat.S_ISREG(status.st_mode):
+            raise MapError(f"map file {path}: not a regular file")
+        if status.st_size > MAX_MAP_BYTES:
+            raise MapError(f"map file {path}: {status.st_size} bytes, more than the limit of {MAX_MAP_BYTES}")
+        data = os.read(descriptor, MAX_MAP_BYTES + 1)
+    finally:
+        os.close(descriptor)
+    if len(data) > MAX_MAP_BYTES:
+        raise MapError(f"map file {path}: more than the limit of {MAX_MAP_BYTES} bytes")
+    return data.decode("utf-8")
 
 
 def map_problems(data: MapData) -> list[str]:

@@ -4,10 +4,12 @@ map (Figure 5.10) and its inverse, the turbine map."""
 from __future__ import annotations
 
 import math
+import os
 
 import pytest
 
 from fmus.engine import maps
+from fmus.engine.specification import EngineDesignError
 from fmus.engine.turbojet import Turbojet
 
 
@@ -92,3 +94,29 @@ def test_bad_map_files_are_refused_naming_the_file_and_problem(tmp_path, text, w
     with pytest.raises(maps.MapError) as error:
         maps.load_map(str(path))
     assert str(path) in str(error.value) and words in str(error.value)
+
+
+def _fifo(tmp_path):
+    path = tmp_path / "fifo.toml"
+    os.mkfifo(path)
+    return path
+
+
+def _large(tmp_path):
+    path = tmp_path / "large.toml"
+    path.write_text("# padding\n" * (maps.MAX_MAP_BYTES // 10 + 1))
+    return path
+
+
+@pytest.mark.parametrize("make, words", [
+    (lambda tmp_path: "/dev/zero", "not a regular file"),      # read until MemoryError before
+    (_fifo, "not a regular file"),                             # hung initialisation before
+    (lambda tmp_path: tmp_path, "not a regular file"),
+    (_large, f"1048580 bytes, more than the limit of {maps.MAX_MAP_BYTES}"),
+])
+def test_a_map_parameter_naming_anything_but_a_small_regular_file_is_refused_unread(tmp_path, make, words):
+    """issue 17, item 7: the engine reads the map its parameter names at initialisation,
+    in any importer; a device, a FIFO, a folder or a huge file is refused, not read."""
+    path = make(tmp_path)
+    with pytest.raises(EngineDesignError, match=rf"^compressor_map/turbine_map: map file {path}: {words}"):
+        Turbojet(compressor_map=str(path))
