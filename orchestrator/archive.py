@@ -53,11 +53,17 @@ class ArchiveError(Exception):
         self.archive, self.detail = str(archive), detail
 
 
+#: every temporary folder this process made (most already removed): what a run ended at
+#: once by a second signal removes before it exits (``orchestrator.run``)
+MADE_FOLDERS: set[Path] = set()
+
+
 def ascii_temp_dir(prefix: str = "aerofmu_") -> Path:
     """A new temporary folder whose path is plain ASCII without '#' or '%'."""
     for base in (None, "/tmp"):
         path = Path(tempfile.mkdtemp(prefix=prefix, dir=base))
         if path.as_posix().isascii() and not set("#% ") & set(path.as_posix()):
+            MADE_FOLDERS.add(path)
             return path
         path.rmdir()
     raise ArchiveError("temporary folder", "no ASCII-only temporary folder is available (set TMPDIR)")

@@ -284,6 +284,8 @@ def _dispatch(args) -> int:
                         format="%(levelname)s %(name)s: %(message)s", handlers=[handler])
     sub = getattr(args, f"{args.command.replace('-', '_')}_command", None)
     command = f"aerofmu {args.command}{f' {sub}' if sub else ''}"
+    from . import run as run_module
+    run_module.COMMAND = command       # names a run ended at once by a second signal
 
     def fail(status: int, message: str) -> int:
         if debug:

@@ -30,6 +30,7 @@ import json
 import math
 import os
 import time as _time
+import weakref
 from collections import Counter
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -336,6 +337,9 @@ def _checked_suffix(path: Path) -> str:
     return suffix
 
 
+LIVE_CLAIMS: weakref.WeakSet = weakref.WeakSet()    #: released by a run ended at once (run.py)
+
+
 class OutputClaim:
     """An exclusive ``flock`` on the lock file ``.<name>.lock`` beside a results file,
     taken before the file is truncated: a second run writing the same results (another
@@ -367,6 +371,7 @@ class OutputClaim:
         except OSError as exc:
             raise ResultsError(f"cannot write results to {self.path}: {exc.strerror or exc}") from None
         self._descriptor: int | None = descriptor
+        LIVE_CLAIMS.add(self)
 
     def release(self) -> None:
         """Remove the lock file and end the lock; calling it again does nothing."""

@@ -79,27 +79,90 @@ class Interrupted(KeyboardInterrupt):
         self.signum = signum
 
 
+#: the command named by the message of a run ended at once (``aerofmu run``, ``aerofmu fly``)
+COMMAND = "aerofmu"
+
+
 class SignalGuard:
     """What :func:`interruptible` caught. While ``deferred`` (FMUs are alive: a pythonfmu
     FMU runs Python in this interpreter, where an exception raised by a signal handler
     would surface inside the FMU as fmi2Fatal) a signal is only recorded, and the run loop
-    calls :meth:`check` between steps."""
+    calls :meth:`check` between steps; ``cleaning`` while the run frees its FMUs."""
 
     def __init__(self):
         self.received: int | None = None
         self.deferred = False
+        self.cleaning = False
+        self.count = 0
 
     def check(self) -> None:
         if self.received is not None:
             raise Interrupted(self.received)
 
 
+def _end_at_once(signum: int) -> None:
+    """A second signal while a unit has not returned from a call (or a third during the
+    cleanup): remove this process's extraction folders and output locks and exit now.
+    Rows flushed so far stay in the results file (at most ``flush_seconds`` are lost)."""
+    import os
+    import shutil
+    import sys
+
+    from .archive import MADE_FOLDERS
+    from .results import LIVE_CLAIMS
+    for folder in list(MADE_FOLDERS):
+        shutil.rmtree(folder, ignore_errors=True)
+    for claim in list(LIVE_CLAIMS):
+        with contextlib.suppress(OSError):
+            claim.lock.unlink(missing_ok=True)
+    name = signal.Signals(signum).name
+    with contextlib.suppress(OSError):
+        sys.stderr.write(f"{COMMAND}: interrupted by {name}, twice: a unit did not return from a call, "
+                         "so the run ended at once (results up to the last flush kept)\n")
+        sys.stderr.flush()
+    os._exit(128 + signum)
+
+
+class _Watchdog(threading.Thread):
+    """Counts SIGINT/SIGTERM through ``signal.set_wakeup_fd``, which the C-level handler
+    writes to even while the main thread is inside an FMU's native call (where no Python
+    handler runs): the second signal of a run still under way (the third during its
+    cleanup) ends the process at once (:func:`_end_at_once`)."""
+
+    def __init__(self, guard: SignalGuard):
+        super().__init__(name="aerofmu-signal-watchdog", daemon=True)
+        import os
+        self.guard = guard
+        self._read, self._write = os.pipe()
+        os.set_blocking(self._write, False)
+        self.previous = signal.set_wakeup_fd(self._write, warn_on_full_buffer=False)
+
+    def run(self) -> None:
+        import os
+        while data := os.read(self._read, 64):
+            for signum in data:
+                if signum not in (signal.SIGINT, signal.SIGTERM):
+                    continue
+                self.guard.count += 1
+                if self.guard.deferred and self.guard.count >= (3 if self.guard.cleaning else 2):
+                    _end_at_once(signum)
+
+    def stop(self) -> None:
+        import os
+        signal.set_wakeup_fd(self.previous)
+        os.close(self._write)          # the thread reads end of file and returns
+        self.join(timeout=5)
+        os.close(self._read)
+
+
 @contextlib.contextmanager
 def interruptible():
     """SIGINT and SIGTERM raise :class:`Interrupted` (at once, or at the next
     :meth:`SignalGuard.check` while deferred); a second signal during the cleanup that
-    follows is ignored, so results are flushed and FMUs freed. Outside the main thread
-    (where Python cannot take signals) nothing changes."""
+    follows is ignored, so results are flushed and FMUs freed. A second signal while a
+    unit is inside a call that does not return ends the process at once (a third during
+    the cleanup; :class:`_Watchdog`). Outside the main thread (where Python cannot take
+    signals) nothing changes."""
     guard = SignalGuard()
     if threading.current_thread() is not threading.main_thread():
         yield guard
@@ -112,9 +175,12 @@ def interruptible():
                 raise Interrupted(signum)
 
     previous = {s: signal.signal(s, handler) for s in (signal.SIGINT, signal.SIGTERM)}
+    watchdog = _Watchdog(guard)
+    watchdog.start()
     try:
         yield guard
     finally:
+        watchdog.stop()
         for s, old in previous.items():
             signal.signal(s, old)
 
@@ -339,8 +405,12 @@ def _run(system: System, pool: ExtractionPool, plan, options: MasterOptions, sce
         if writer is not None and writer.last_time != master.time:
             record_row(force=True)  # the last row of a decimated run
     except ComponentFailure as failure:
-        result.status, result.reason = "failed", str(failure)
-        log.error("%s", failure)
+        if guard.received is not None:    # the signal reached the FMU's own code
+            result.status, result.signal = "interrupted", guard.received
+            result.reason = f"interrupted by {signal.Signals(guard.received).name}"
+        else:
+            result.status, result.reason = "failed", str(failure)
+            log.error("%s", failure)
     except Interrupted as interrupt:
         result.status, result.signal = "interrupted", interrupt.signum
         result.reason = f"interrupted by {signal.Signals(interrupt.signum).name}"
@@ -353,6 +423,7 @@ def _run(system: System, pool: ExtractionPool, plan, options: MasterOptions, sce
         log.error("run failed: %s", result.reason)
         log.debug("run failed", exc_info=True)
     finally:
+        guard.cleaning = True
         if bar is not None:
             bar.close()
         kept = []

@@ -124,3 +124,51 @@ def test_a_second_run_writing_the_same_output_is_refused_and_the_first_file_stay
     assert results.time[-1] == pytest.approx(reached, rel=1e-5)
     assert len(results.time) == round(results.time[-1] / 1e-3) + 1
     assert sorted(p.name for p in tmp_path.iterdir()) == [output.name]   # the lock file is gone
+
+
+_STUCK = """
+import sys, time
+from orchestrator import master
+step = master.Master.step
+def stuck(self, h):            # a unit inside a call that does not return
+    if self.time > 0.05:
+        print("stuck", flush=True)
+        time.sleep(1000)
+    return step(self, h)
+master.Master.step = stuck
+from orchestrator.cli import main
+sys.exit(main(sys.argv[1:]))
+"""
+
+
+@pytest.mark.parametrize("signum", [signal.SIGTERM, signal.SIGINT])
+def test_a_second_signal_ends_a_run_stuck_inside_a_call_and_removes_its_folders(tmp_path, signum):
+    """A FIFO named as a map hung fmi2ExitInitializationMode and SIGTERM, a second SIGTERM
+    and SIGINT were ignored for over 10 minutes; SIGKILL then left 6 extraction folders
+    (issue 17, item 7)."""
+    scratch = tmp_path / "tmp"
+    scratch.mkdir()
+    output = tmp_path / "run.h5"
+    process = subprocess.Popen(
+        [sys.executable, "-c", _STUCK, "run", str(PAIR), "--stop-time", "10", "--output", str(output),
+         "--no-progress"],
+        cwd=REPO, env={**os.environ, "TMPDIR": str(scratch)}, stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE, text=True)
+    try:
+        assert process.stdout.readline() == "stuck\n"
+        assert len(list(scratch.iterdir())) == 3          # the .ssp and its two FMUs, unpacked
+        process.send_signal(signum)
+        time.sleep(1.0)
+        assert process.poll() is None                     # the first waits for the call to return
+        process.send_signal(signum)
+        stdout, stderr = process.communicate(timeout=30)
+    finally:
+        if process.poll() is None:
+            process.kill()
+    name = signal.Signals(signum).name
+    assert process.returncode == 128 + signum, stderr
+    assert stderr == (f"aerofmu run: interrupted by {name}, twice: a unit did not return from a call, so "
+                      "the run ended at once (results up to the last flush kept)\n")
+    assert list(scratch.iterdir()) == []                 # extraction folders removed
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["run.h5", "tmp"]   # no lock file left
+    read_results(output)                                 # a results file, whatever was flushed
