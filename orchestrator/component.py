@@ -20,6 +20,8 @@ from .fmu import STATUS_NAMES, FmuInstance
 OK_OR_WARNING = 1
 ERROR = 3
 FATAL = 4
+#: not an FMI status: fmi3DoStep returned OK or warning with terminateSimulation set
+TERMINATE = 100
 _SET_OR_GET = ctypes.CFUNCTYPE(ctypes.c_int, ctypes.c_void_p, ctypes.c_void_p, ctypes.c_size_t,
                                ctypes.c_void_p)
 _DO_STEP = ctypes.CFUNCTYPE(ctypes.c_int, ctypes.c_void_p, ctypes.c_double, ctypes.c_double,
@@ -46,6 +48,18 @@ class ComponentFailure(Exception):
     def __str__(self) -> str:
         status = STATUS_NAMES[self.status] if 0 <= self.status < len(STATUS_NAMES) else self.status
         text = f"component '{self.component}' failed in {self.function} at t = {self.time:.6g} s (status {status})"
+        if self.messages:
+            text += ": " + " | ".join(self.messages[-3:])
+        return text
+
+
+class TerminationRequested(ComponentFailure):
+    """An FMI 3.0 component set terminateSimulation in fmi3DoStep (with status OK or
+    warning): it asks to end the simulation; the run stops there (FMI 3.0, 4.2.1)."""
+
+    def __str__(self) -> str:
+        text = (f"component '{self.component}' asked to end the simulation: {self.function} from "
+                f"t = {self.time:.6g} s returned terminateSimulation = true (status OK); the run ends there")
         if self.messages:
             text += ": " + " | ".join(self.messages[-3:])
         return text
@@ -113,7 +127,7 @@ class LiveComponent:
 
     def _fmi3_step(self, do_step):
         """fmi3DoStep as the FMI 2.0 call: no early return asked for; a step the FMU ends
-        with terminateSimulation is an error (status 3) with its last messages."""
+        with terminateSimulation (status OK or warning) returns :data:`TERMINATE`."""
         flags = [ctypes.c_bool() for _ in range(3)]
         last = ctypes.c_double()
         event, terminate, early = (ctypes.byref(f) for f in flags)
@@ -121,7 +135,7 @@ class LiveComponent:
 
         def step(handle, time, size, _new):
             status = do_step(handle, time, size, False, event, terminate, early, reached)
-            return 3 if status <= OK_OR_WARNING and flags[1].value else status
+            return TERMINATE if status <= OK_OR_WARNING and flags[1].value else status
         return step
 
     # ------------------------------------------------------------------ hot path
@@ -148,6 +162,9 @@ class LiveComponent:
             self._fail("fmi2GetReal", time + step, status)
 
     def _fail(self, function: str, time: float, status: int) -> None:
+        if status == TERMINATE:
+            raise TerminationRequested(self.name, "fmi3DoStep", time, status,
+                                       tuple(m.text for m in self.instance.messages[-5:]))
         self.fatal = self.fatal or status >= FATAL
         self.errored = self.errored or (status == ERROR and function == "fmi2DoStep")
         raise ComponentFailure(self.name, function, time, status,

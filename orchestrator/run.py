@@ -26,7 +26,7 @@ import numpy as np
 
 from . import checkpoint
 from .archive import ArchiveError, ExtractionPool
-from .component import ComponentFailure
+from .component import ComponentFailure, TerminationRequested
 from .master import Master, MasterOptions
 from .preflight import check_run
 from .results import OutputClaim
@@ -214,7 +214,9 @@ def _recorded(master: Master, patterns: list[str] | None) -> tuple[list[str], li
     units = []
     for name in names:
         component, variable = master.system.split(name)
-        units.append(master.components[component].instance.variables[variable].unit)
+        declared = master.components[component].instance.variables[variable]
+        # the variable's own unit, else its declaredType's (fmpy leaves .unit None there)
+        units.append(declared.unit or getattr(declared.declaredType, "unit", None))
     return names, units, constants
 
 
@@ -404,6 +406,8 @@ def _run(system: System, pool: ExtractionPool, plan, options: MasterOptions, sce
             bar.update(master.time)
         if writer is not None and writer.last_time != master.time:
             record_row(force=True)  # the last row of a decimated run
+    except TerminationRequested as request:     # FMI 3.0: the FMU ends the simulation
+        result.status, result.reason = "stopped", str(request)
     except ComponentFailure as failure:
         if guard.received is not None:    # the signal reached the FMU's own code
             result.status, result.signal = "interrupted", guard.received

@@ -191,9 +191,12 @@ def _required_functions(version: str) -> list[str]:
     return ["Body_fmi" + n[len("fmi1"):] for n in names] if version == "1.0" else names
 
 
-def build_body(version: str, folder: Path, *, platforms: list[str] | None = None) -> Path:
+def build_body(version: str, folder: Path, *, platforms: list[str] | None = None,
+               defines: dict[str, str] | None = None, description: str | None = None) -> Path:
     """``folder/Body<version>.fmu`` (e.g. Body2.fmu); ``platforms``: the binaries/ folders
-    to put the library in (default: this machine's)."""
+    to put the library in (default: this machine's); ``defines``: C macros of a variant
+    (``BODY_TERMINATE_AFTER``: fmi3DoStep sets terminateSimulation from that many steps);
+    ``description``: another modelDescription.xml than the one below."""
     folder = Path(folder)
     tag = version[0]
     work = folder / f"build{tag}"
@@ -201,7 +204,8 @@ def build_body(version: str, folder: Path, *, platforms: list[str] | None = None
     work.mkdir(parents=True)
     source = C_SOURCES / f"fmi{tag}.c"
     objects = [work / "body.o"]
-    flags = ["-O2", "-fPIC", "-fvisibility=default", f"-I{C_SOURCES}", f"-I{HEADERS}"]
+    flags = ["-O2", "-fPIC", "-fvisibility=default", f"-I{C_SOURCES}", f"-I{HEADERS}",
+             *(f"-D{name}={value}" for name, value in (defines or {}).items())]
     subprocess.run(["gcc", *flags, "-c", str(source), "-o", str(objects[0])], check=True,
                    capture_output=True, text=True)
     defined = subprocess.run(["nm", "-g", "--defined-only", str(objects[0])], check=True,
@@ -214,7 +218,9 @@ def build_body(version: str, folder: Path, *, platforms: list[str] | None = None
     subprocess.run(["gcc", "-O2", "-fPIC", "-c", str(stubs), "-o", str(objects[1])], check=True)
     library = work / "Body.so"
     subprocess.run(["gcc", "-shared", "-o", str(library), *map(str, objects), "-lm"], check=True)
-    description = {"1.0": _fmi1_description, "2.0": _fmi2_description, "3.0": _fmi3_description}[version]("Body")
+    if description is None:
+        description = {"1.0": _fmi1_description, "2.0": _fmi2_description,
+                       "3.0": _fmi3_description}[version]("Body")
     platforms = platforms if platforms is not None else [
         fmpy.platform_tuple if version == "3.0" else fmpy.platform]
     fmu = folder / f"Body{tag}.fmu"

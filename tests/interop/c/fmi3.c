@@ -115,6 +115,13 @@ fmi3Status fmi3DoStep(fmi3Instance c, fmi3Float64 t, fmi3Float64 h, fmi3Boolean 
     body_step(&((Instance *)c)->s, h);
     *eventHandlingNeeded = fmi3False;
     *terminateSimulation = fmi3False;
+#ifdef BODY_TERMINATE_AFTER   /* a variant that asks to end the simulation after so many steps */
+    if (((Instance *)c)->s.steps >= BODY_TERMINATE_AFTER) {
+        Instance *i = (Instance *)c;
+        if (i->log) i->log(i->env, fmi3OK, "terminate", "the body has taken its last step");
+        *terminateSimulation = fmi3True;
+    }
+#endif
     *earlyReturn = fmi3False;
     *lastSuccessfulTime = t + h;
     return fmi3OK;
