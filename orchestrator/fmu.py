@@ -20,6 +20,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from fmpy import read_model_description
+from fmpy.model_description import ValidationError
 from fmpy.fmi2 import (FMU2Slave, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE,
                        fmi2CallbackFunctions, fmi2CallbackLoggerTYPE)
 
@@ -98,6 +99,33 @@ _FMI2_ACCESS = {"Real": "Real", "Integer": "Integer", "Enumeration": "Integer", 
                 "String": "String"}
 
 
+def repeated_names(model_description) -> set[str]:
+    """The variable names a model description declares more than once."""
+    seen, repeated = set(), set()
+    for v in model_description.modelVariables:
+        (repeated if v.name in seen else seen).add(v.name)
+    return repeated
+
+
+def _model_description(folder: Path):
+    """fmpy's model description of an unpacked FMU, validated. Variable names declared
+    more than once (FMI 1.0 and 2.0 forbid it; some tools' FMUs have them) are the one
+    problem let through: those variables are left out, since nothing can name one of them
+    unambiguously (``orchestrator.preflight`` refuses a system that uses such a name)."""
+    try:
+        return read_model_description(str(folder))
+    except ValidationError as exc:
+        others = [p for p in exc.problems if not (p.startswith("The variable name") and p.endswith("is not unique."))]
+        if others or not exc.problems:
+            raise
+    md = read_model_description(str(folder), validate=False)   # the schema was checked above
+    repeated = repeated_names(md)
+    md.modelVariables = [v for v in md.modelVariables if v.name not in repeated]
+    for unknowns in ("outputs", "derivatives", "initialUnknowns"):
+        setattr(md, unknowns, [u for u in getattr(md, unknowns, []) if u.variable.name not in repeated])
+    return md
+
+
 class FmuInstance:
     """An instantiated co-simulation FMU with name-based access to its variables."""
 
@@ -112,7 +140,7 @@ class FmuInstance:
         self.unzip_dir = extract(self.path, label=self.path.name) if unzip_dir is None else Path(unzip_dir)
         try:  # refuse DTDs and entities before fmpy's own parser sees the file
             parse_file(self.unzip_dir / "modelDescription.xml", f"{self.path.name}/modelDescription.xml")
-            self.model_description = read_model_description(str(self.unzip_dir))
+            self.model_description = _model_description(self.unzip_dir)
         except Exception:
             if self._owns_dir:
                 shutil.rmtree(self.unzip_dir, ignore_errors=True)

@@ -13,6 +13,7 @@ is damaged or belongs to another system. What it returns is what the run then us
 from __future__ import annotations
 
 import fnmatch
+import logging
 import math
 import os
 import tempfile
@@ -27,6 +28,8 @@ from .system import System, SystemDefinitionError
 #: The most (sub-)steps a run may take: steps of the macro step between start and stop,
 #: times the largest step divisor. At the master's few microseconds per FMU step this
 #: is minutes to hours of wall time; more is almost certainly a mistaken step size.
+log = logging.getLogger("aerofmu.preflight")
+
 MAX_STEPS = 100_000_000
 MAX_CHECKPOINTS = 1000                 #: checkpoint times of one run (each is a file)
 FMI2_INTEGER = (-2**31, 2**31 - 1)     # fmi2Integer is a C int
@@ -67,6 +70,7 @@ def check_run(system: System, *, stop_time, options, parameters: dict | None, ou
         if problem:
             raise SystemDefinitionError(f"component {name!r} ({Path(spec.source).name}): {problem}")
     _check_capabilities(interfaces, options, checkpoint_at)
+    _warn_repeated_names(system, interfaces)
     start = finite(system.start_time, f"system {system.name!r} start time")
     stop = finite(stop_time if stop_time is not None else (system.stop_time or 10.0), "stop time")
     if not stop > start:
@@ -126,6 +130,16 @@ def check_run(system: System, *, stop_time, options, parameters: dict | None, ou
     if times:
         writable_folder(checkpoint_dir if checkpoint_dir is not None else ".", "checkpoint folder")
     return plan
+
+
+def _warn_repeated_names(system: System, interfaces: dict[str, FmuInterface]) -> None:
+    """One warning per FMU whose model description repeats variable names (the system
+    does not use them: reading it refused any use, naming the variable)."""
+    for path, interface in {i.path: i for i in interfaces.values() if i.repeated}.items():
+        names = ", ".join(f"{name} (lines {', '.join(map(str, lines))})"
+                          for name, lines in sorted(interface.repeated.items()))
+        log.warning("%s declares variable names more than once, which FMI forbids: %s; system %r "
+                    "does not use them, so they are left out", interface.label, names, system.name)
 
 
 def _check_capabilities(interfaces: dict[str, FmuInterface], options, checkpoint_at) -> None:
@@ -194,7 +208,8 @@ def parameter_value(interface: FmuInterface, name: str, value, label: str):
     checked against its causality, its [min, max] and, for Real, finiteness."""
     variable = interface.variables.get(name)
     if variable is None:
-        raise SystemDefinitionError(f"{label}: {interface.label} has no variable {name!r}")
+        raise SystemDefinitionError(f"{label}: {interface.label} has no variable {name!r}"
+                                    f"{interface.ambiguity(name)}")
     if not variable.settable_before_initialization and variable.initial != "exact":
         raise SystemDefinitionError(f"{label}: {name!r} is {variable.causality}/{variable.variability} "
                                     "and cannot be given a value")

@@ -95,7 +95,7 @@ class _Applier:
             if self.ignore_unknown:
                 return
             raise SystemDefinitionError(f"{context}: component {component!r} ({fmu.label}) has no "
-                                        f"variable {name!r}")
+                                        f"variable {name!r}{fmu.ambiguity(name)}")
         if not variable.settable_before_initialization:
             raise SystemDefinitionError(f"{context}: {component}.{name} has causality "
                                         f"{variable.causality!r} (variability {variable.variability!r}); "

@@ -123,5 +123,6 @@ class SystemBuilder:
         interface = self._interfaces[self._system.component(component).name]
         variable = interface.variables.get(name)
         if variable is None:
-            raise SystemDefinitionError(f"component {component!r}: {interface.label} has no variable {name!r}")
+            raise SystemDefinitionError(f"component {component!r}: {interface.label} has no variable {name!r}"
+                                        f"{interface.ambiguity(name)}")
         return variable

@@ -62,6 +62,18 @@ class FmuInterface:
     sources: bool = False                 # the FMU ships sources/
     can_get_set_state: bool = False
     can_serialize_state: bool = False
+    #: variable names the model description declares more than once, with their lines
+    #: (FMI forbids it; some tools write them): left out, a system using one is refused
+    repeated: dict[str, tuple[int, ...]] = field(default_factory=dict)
+
+    def ambiguity(self, name: str) -> str:
+        """Why ``name`` is not among the variables when it is declared more than once
+        (appended to a "no such variable" message), else ""."""
+        lines = self.repeated.get(name)
+        if not lines:
+            return ""
+        return (f" (it declares {name!r} {len(lines)} times, lines {', '.join(map(str, lines))}: "
+                "a repeated name is ambiguous, so the system may not use it)")
 
     @property
     def platforms(self) -> list[str]:
@@ -108,8 +120,13 @@ def _read_cached(path: Path, _mtime: int, _size: int) -> FmuInterface:
             raise SystemDefinitionError(f"not a safe FMU archive: {exc}") from None
         root = parse_xml(_read_member(path, "modelDescription.xml"), label)
     interface = _interface(root, path, label)
+    lines: dict[str, list[int]] = {}
+    for node in root.iterfind("ModelVariables/*"):
+        lines.setdefault(node.get("name"), []).append(node.sourceline)
+    repeated = {name: tuple(found) for name, found in lines.items() if len(found) > 1}
     return replace(interface, binaries=tuple(sorted(n for n in names if n.startswith("binaries/"))),
-                   sources=any(name.startswith("sources/") for name in names))
+                   sources=any(name.startswith("sources/") for name in names), repeated=repeated,
+                   variables={n: v for n, v in interface.variables.items() if n not in repeated})
 
 
 def unit_interface(source: str, fmu_path: Path) -> FmuInterface:

@@ -26,7 +26,8 @@ def component_connectors(component: SsdComponent, path: str, fmu: FmuInterface,
         context = f"{connector.where} of component {path!r}"
         variable = fmu.variables.get(name)
         if variable is None:
-            raise SystemDefinitionError(f"{context}: connector {name!r} does not exist in {fmu.label}")
+            raise SystemDefinitionError(f"{context}: connector {name!r} does not exist in {fmu.label}"
+                                        f"{fmu.ambiguity(name)}")
         if connector.kind != variable.causality:
             raise SystemDefinitionError(f"{context}: connector {name!r} has kind {connector.kind!r} "
                                         f"but {fmu.label} gives the variable causality {variable.causality!r}")

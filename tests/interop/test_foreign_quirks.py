@@ -9,6 +9,7 @@ macro (``body_fmu.build_body``).
 from __future__ import annotations
 
 import math
+import re
 
 import pytest
 
@@ -63,3 +64,56 @@ def test_an_fmi3_component_asking_to_terminate_stops_the_run_naming_the_call(tmp
     assert result.time == pytest.approx(0.49, abs=1e-12)
     results = read_results(output)
     assert len(results.time) == 50 and results.time[-1] == pytest.approx(0.49, abs=1e-12)
+
+
+_REPEATED = ('    <ScalarVariable name="{name}" valueReference="{vr}" causality="internal" '
+             'variability="continuous"><Real/></ScalarVariable>\n')
+
+
+@pytest.fixture
+def repeating(tmp_path):
+    """An FMI 1.0 body whose model description declares ``iex`` and ``iey`` twice each (as
+    libcosimpy's dp-ship OSOM.fmu does with iepsi, iex, iey; fmpy's validation rejects it)."""
+    description = body_fmu._fmi1_description("Body")
+    extra = "".join(_REPEATED.format(name=name, vr=vr) for name, vr in
+                    (("iex", 50), ("iey", 51), ("iex", 52), ("iey", 53)))
+    description = description.replace("  </ModelVariables>", extra + "  </ModelVariables>", 1)
+    return body_fmu.build_body("1.0", tmp_path, description=description)
+
+
+def test_an_fmi1_fmu_repeating_unused_variable_names_runs_with_one_warning(repeating, tmp_path, caplog):
+    from fmpy.validation import validate_fmu
+    assert any("is not unique" in problem for problem in validate_fmu(str(repeating)))
+
+    system = _alone(repeating)
+    system.components["b"] = Component("b", repeating, parameters={"stiffness": 9.0, "x0": 1.0})
+    output = tmp_path / "run.csv"
+    with caplog.at_level("WARNING"):
+        result = simulate(system, output=output, progress=False)
+    assert result.ok, result.reason
+    warnings = [r.getMessage() for r in caplog.records if r.levelname == "WARNING"]
+    assert len(warnings) == 1, warnings                 # one per FMU, not per component
+    assert re.fullmatch(r"Body1\.fmu/modelDescription\.xml declares variable names more than once, which FMI "
+                        r"forbids: iex \(lines \d+, \d+\), iey \(lines \d+, \d+\); system 'alone' does not use "
+                        r"them, so they are left out", warnings[0]), warnings[0]
+    results = read_results(output)
+    assert results["a.x"][-1] == pytest.approx(math.cos(2.0), abs=1e-12)    # the closed form
+    assert results["b.x"][-1] == pytest.approx(math.cos(3.0), abs=1e-12)
+    assert not [n for n in results.names if n.endswith((".iex", ".iey"))]
+
+
+@pytest.mark.parametrize("use", ["parameter", "record"])
+def test_a_system_using_a_repeated_variable_name_is_refused_naming_it(repeating, use):
+    from orchestrator.system import SystemDefinitionError
+
+    system = _alone(repeating)
+    arguments = {"parameters": {"a.iex": 1.0}} if use == "parameter" else {"record": ["a.iex"]}
+    with pytest.raises(SystemDefinitionError) as refused:
+        simulate(system, progress=False, **arguments)
+    message = str(refused.value)
+    if use == "parameter":
+        assert re.fullmatch(r"parameter a\.iex=1\.0: Body1\.fmu/modelDescription\.xml has no variable 'iex' "
+                            r"\(it declares 'iex' 2 times, lines \d+, \d+: a repeated name is ambiguous, so the "
+                            r"system may not use it\)", message), message
+    else:
+        assert message == "--record: nothing matches a.iex"
