@@ -58,11 +58,14 @@ def test_another_aircraft_by_its_data_file_alone(tmp_path, capsys):
 def test_trim_beyond_stall_is_refused_naming_the_limit(altitude, speed, capsys):
     # C_L = W / (q S) is 2.5 at 110 m/s, 11 km and 5.6 at 40 m/s at sea level: both far
     # beyond C_Lmax 1.40, where the linear model used to trim at alpha 24-72 deg
-    assert run("airframe", "trim", "--altitude", altitude, "--airspeed", speed) == 2
+    from orchestrator.cli import main
+
+    assert main(["airframe", "trim", "--altitude", altitude, "--airspeed", speed]) == 2
     message = capsys.readouterr().err
+    assert message.startswith("aerofmu airframe trim: no trim at ") and message.count("\n") == 1
     assert "beyond stall" in message and "C_Lmax 1.400" in message
     assert "cl_max_clean" in message and "alpha_stall" in message
-    assert run("airframe", "modes", "--altitude", altitude, "--airspeed", speed) == 2
+    assert main(["airframe", "modes", "--altitude", altitude, "--airspeed", speed]) == 2
 
 
 def test_drag_curve_flags_speeds_beyond_stall(tmp_path, capsys):
