@@ -17,26 +17,9 @@ from pathlib import Path
 import pytest
 
 from conftest import REPO
-from orchestrator.cli import main
+from test_cli_errors import aerofmu  # noqa: F401  (the fixture: status, stdout, stderr in a scratch folder)
 
 PAIR = REPO / "ssp" / "oscillator_pair.ssp"
-
-
-@pytest.fixture
-def aerofmu(capsys, tmp_path, monkeypatch):
-    """``aerofmu(*argv)`` -> (exit status, stdout, stderr), in a scratch folder."""
-    monkeypatch.chdir(tmp_path)
-
-    def run(*argv):
-        try:
-            status = main([str(a) for a in argv])
-        except SystemExit as exc:            # argparse's own refusals
-            status = exc.code
-        out, err = capsys.readouterr()
-        assert "Traceback" not in out + err, err
-        return status, out, err
-
-    return run
 
 
 def _not_toml(tmp_path: Path) -> Path:

@@ -53,23 +53,31 @@ def test_the_folders_are_removed_after_a_failed_run_too(tmp_path, monkeypatch):
     system.resources.cleanup()
 
 
+def _aerofmu(*argv, scratch=None, program=("-m", "orchestrator.cli")) -> subprocess.Popen:
+    """``aerofmu ARGV`` in a process of its own (temporary folders in ``scratch``)."""
+    return subprocess.Popen(
+        [sys.executable, *program, *map(str, argv)], cwd=REPO,
+        env={**os.environ, **({"TMPDIR": str(scratch)} if scratch else {})},
+        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+
+
+def _until_stepping(process: subprocess.Popen, written) -> None:
+    """Wait (at most 2 minutes) until ``written()``: rows on disk, the run is stepping."""
+    deadline = time.monotonic() + 120
+    while time.monotonic() < deadline and process.poll() is None and not written():
+        time.sleep(0.05)
+    assert process.poll() is None, process.communicate()
+
+
 @pytest.mark.parametrize("signum", [signal.SIGTERM, signal.SIGINT])
 def test_a_signal_ends_a_run_as_a_failure_does(tmp_path, signum):
     scratch = tmp_path / "tmp"
     scratch.mkdir()
     output = tmp_path / "run.csv"
-    process = subprocess.Popen(
-        [sys.executable, "-m", "orchestrator.cli", "run", str(PAIR), "--stop-time", "1e5", "--step", "1e-3",
-         "--output", str(output), "--no-progress"],
-        cwd=REPO, env={**os.environ, "TMPDIR": str(scratch)}, stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE, text=True)
+    process = _aerofmu("run", PAIR, "--stop-time", "1e5", "--step", "1e-3", "--output", output, "--no-progress",
+                       scratch=scratch)
     try:
-        deadline = time.monotonic() + 120
-        while time.monotonic() < deadline and process.poll() is None:  # rows on disk: it is stepping
-            if output.exists() and output.read_text().count("\n") > 10:
-                break
-            time.sleep(0.05)
-        assert process.poll() is None, process.communicate()
+        _until_stepping(process, lambda: output.exists() and output.read_text().count("\n") > 10)
         assert len(list(scratch.iterdir())) == 3          # the .ssp and its two FMUs, unpacked
         process.send_signal(signum)
         stdout, stderr = process.communicate(timeout=60)
@@ -94,19 +102,12 @@ def test_a_second_run_writing_the_same_output_is_refused_and_the_first_file_stay
     output = tmp_path / f"same{suffix}"
 
     def start(stop_time):
-        return subprocess.Popen(
-            [sys.executable, "-m", "orchestrator.cli", "run", str(PAIR), "--stop-time", stop_time, "--step",
-             "1e-3", "--output", str(output), "--no-progress"],
-            cwd=REPO, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+        return _aerofmu("run", PAIR, "--stop-time", stop_time, "--step", "1e-3", "--output", output,
+                        "--no-progress")
 
     first = start("1e5")
     try:
-        deadline = time.monotonic() + 120
-        while time.monotonic() < deadline and first.poll() is None:   # rows on disk: it is stepping
-            if output.exists() and output.stat().st_size > 20000:
-                break
-            time.sleep(0.05)
-        assert first.poll() is None, first.communicate()
+        _until_stepping(first, lambda: output.exists() and output.stat().st_size > 20000)
         second = start("1")
         out, err = second.communicate(timeout=120)
         assert second.returncode == 2, (out, err)
@@ -149,11 +150,8 @@ def test_a_second_signal_ends_a_run_stuck_inside_a_call_and_removes_its_folders(
     scratch = tmp_path / "tmp"
     scratch.mkdir()
     output = tmp_path / "run.h5"
-    process = subprocess.Popen(
-        [sys.executable, "-c", _STUCK, "run", str(PAIR), "--stop-time", "10", "--output", str(output),
-         "--no-progress"],
-        cwd=REPO, env={**os.environ, "TMPDIR": str(scratch)}, stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE, text=True)
+    process = _aerofmu("run", PAIR, "--stop-time", "10", "--output", output, "--no-progress",
+                       scratch=scratch, program=("-c", _STUCK))
     try:
         assert process.stdout.readline() == "stuck\n"
         assert len(list(scratch.iterdir())) == 3          # the .ssp and its two FMUs, unpacked
