@@ -4,6 +4,7 @@ FMUs freed, folders removed, one message, exit status 128 + the signal)."""
 
 from __future__ import annotations
 
+import contextlib
 import os
 import re
 import signal
@@ -53,12 +54,20 @@ def test_the_folders_are_removed_after_a_failed_run_too(tmp_path, monkeypatch):
     system.resources.cleanup()
 
 
-def _aerofmu(*argv, scratch=None, program=("-m", "orchestrator.cli")) -> subprocess.Popen:
-    """``aerofmu ARGV`` in a process of its own (temporary folders in ``scratch``)."""
-    return subprocess.Popen(
+@contextlib.contextmanager
+def _aerofmu(*argv, scratch=None, program=("-m", "orchestrator.cli")):
+    """``aerofmu ARGV`` in a process of its own (temporary folders in ``scratch``), killed
+    if it still runs at the end of the block."""
+    process = subprocess.Popen(
         [sys.executable, *program, *map(str, argv)], cwd=REPO,
         env={**os.environ, **({"TMPDIR": str(scratch)} if scratch else {})},
         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        yield process
+    finally:
+        if process.poll() is None:
+            process.kill()
+            process.communicate()
 
 
 def _until_stepping(process: subprocess.Popen, written) -> None:
@@ -74,16 +83,12 @@ def test_a_signal_ends_a_run_as_a_failure_does(tmp_path, signum):
     scratch = tmp_path / "tmp"
     scratch.mkdir()
     output = tmp_path / "run.csv"
-    process = _aerofmu("run", PAIR, "--stop-time", "1e5", "--step", "1e-3", "--output", output, "--no-progress",
-                       scratch=scratch)
-    try:
+    with _aerofmu("run", PAIR, "--stop-time", "1e5", "--step", "1e-3", "--output", output, "--no-progress",
+                  scratch=scratch) as process:
         _until_stepping(process, lambda: output.exists() and output.read_text().count("\n") > 10)
         assert len(list(scratch.iterdir())) == 3          # the .ssp and its two FMUs, unpacked
         process.send_signal(signum)
         stdout, stderr = process.communicate(timeout=60)
-    finally:
-        if process.poll() is None:
-            process.kill()
     name = signal.Signals(signum).name
     assert process.returncode == 128 + signum, (stdout, stderr)
     assert "Traceback" not in stderr
@@ -105,19 +110,15 @@ def test_a_second_run_writing_the_same_output_is_refused_and_the_first_file_stay
         return _aerofmu("run", PAIR, "--stop-time", stop_time, "--step", "1e-3", "--output", output,
                         "--no-progress")
 
-    first = start("1e5")
-    try:
+    with start("1e5") as first:
         _until_stepping(first, lambda: output.exists() and output.stat().st_size > 20000)
-        second = start("1")
-        out, err = second.communicate(timeout=120)
+        with start("1") as second:
+            out, err = second.communicate(timeout=120)
         assert second.returncode == 2, (out, err)
         assert err == f"aerofmu run: {output}: another run is writing these results; choose another output\n"
         assert first.poll() is None                       # the first goes on, undisturbed
         first.send_signal(signal.SIGTERM)
         stdout, stderr = first.communicate(timeout=60)
-    finally:
-        if first.poll() is None:
-            first.kill()
     assert first.returncode == 128 + signal.SIGTERM, (stdout, stderr)
     reached = float(re.match(r"interrupted at t = (\S+) s", stdout).group(1))
     results = read_results(output)                        # every row of the first run, in order
@@ -150,9 +151,8 @@ def test_a_second_signal_ends_a_run_stuck_inside_a_call_and_removes_its_folders(
     scratch = tmp_path / "tmp"
     scratch.mkdir()
     output = tmp_path / "run.h5"
-    process = _aerofmu("run", PAIR, "--stop-time", "10", "--output", output, "--no-progress",
-                       scratch=scratch, program=("-c", _STUCK))
-    try:
+    with _aerofmu("run", PAIR, "--stop-time", "10", "--output", output, "--no-progress",
+                  scratch=scratch, program=("-c", _STUCK)) as process:
         assert process.stdout.readline() == "stuck\n"
         assert len(list(scratch.iterdir())) == 3          # the .ssp and its two FMUs, unpacked
         process.send_signal(signum)
@@ -160,9 +160,6 @@ def test_a_second_signal_ends_a_run_stuck_inside_a_call_and_removes_its_folders(
         assert process.poll() is None                     # the first waits for the call to return
         process.send_signal(signum)
         stdout, stderr = process.communicate(timeout=30)
-    finally:
-        if process.poll() is None:
-            process.kill()
     name = signal.Signals(signum).name
     assert process.returncode == 128 + signum, stderr
     assert stderr == (f"aerofmu run: interrupted by {name}, twice: a unit did not return from a call, so "
