@@ -220,10 +220,19 @@ def _debug_flag(parser) -> None:
                         help="show the traceback of a failure")
 
 
+class _Parser(argparse.ArgumentParser):
+    """argparse's parser (every command's: sub-parsers take their parent's class) whose
+    refusal is one line, ``aerofmu COMMAND: argument --x: ...``, exit status 2, the
+    usage left to ``--help``."""
+
+    def error(self, message: str):
+        self.exit(BAD_INPUT, f"{self.prog}: {one_line(message)} (--help lists the arguments)\n")
+
+
 def main(argv: list[str] | None = None) -> int:
     from fmus import __version__
 
-    parser = argparse.ArgumentParser(prog="aerofmu", description=__doc__,
+    parser = _Parser(prog="aerofmu", description=__doc__,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--version", action="version", version=f"aerofmu {__version__}")
     parser.add_argument("--debug", action="store_true", help="show the traceback of a failure")

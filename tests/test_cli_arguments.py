@@ -111,9 +111,8 @@ def test_bad_arguments_are_one_message_and_exit_2_before_any_work(aerofmu, tmp_p
     code, out, err = aerofmu(*argv)
     assert code == 2, (code, out, err)
     assert re.search(pattern, err, re.M), f"{pattern!r} not in {err!r}"
-    if not err.startswith("usage:"):                 # argparse prints its usage line first
-        assert err.count("\n") == 1, err             # else: one message, one line
-        assert err.startswith(f"aerofmu {argv[0]}"), err
+    assert err.count("\n") == 1, err                  # one message, one line (argparse's too)
+    assert err.startswith(f"aerofmu {argv[0]}"), err
 
 
 def test_a_failed_run_prints_its_reason_as_one_prefixed_line(aerofmu):

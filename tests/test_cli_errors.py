@@ -47,8 +47,7 @@ def refused(aerofmu, pattern: str, *argv, status: int = 2) -> str:
     code, out, err = aerofmu(*argv)
     assert code == status, (code, out, err)
     assert re.search(pattern, err), f"{pattern!r} not in {err!r}"
-    if not err.startswith("usage:"):                 # argparse prints its usage first
-        assert err.count("\n") == 1, err              # else: one message, one line
+    assert err.count("\n") == 1, err                  # one message, one line (argparse's too)
     return err
 
 
