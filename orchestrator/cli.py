@@ -141,8 +141,10 @@ def _run(args) -> int:
 
 
 def default_output(system: str) -> Path:
-    """Where ``aerofmu run`` writes its results without ``--output``: results/<system>.h5."""
-    return Path("results") / f"{Path(system).stem or 'run'}.h5"
+    """Where ``aerofmu run`` writes its results without ``--output``: results/<system>.h5
+    (an .ssd file: its folder's name)."""
+    path = Path(system)
+    return Path("results") / f"{(path.parent.name if path.suffix == '.ssd' else path.stem) or 'run'}.h5"
 
 
 def _check_swap(args) -> int:

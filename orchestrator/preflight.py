@@ -310,6 +310,8 @@ def writable_file(path, what: str) -> Path:
     try:
         if path.is_dir():
             raise SystemDefinitionError(f"{what} {path}: is a folder, not a file")
+        if path.exists() and not path.is_file():   # a FIFO would block the open below
+            raise SystemDefinitionError(f"{what} {path}: not a regular file")
     except OSError as exc:
         raise SystemDefinitionError(f"{what} {path}: {exc.strerror or exc}") from None
     writable_folder(path.parent, f"{what} {path}: its folder")

@@ -163,3 +163,11 @@ def test_a_string_parameter_naming_a_device_fifo_or_folder_is_refused_before_any
         code, out, err = aerofmu("run", system, "--no-progress", "--param", f"engine_1.compressor_map={path}")
         assert code == 2 and err == (f"aerofmu run: parameter engine_1.compressor_map='{path}': names {path}: "
                                      "not a regular file\n"), err
+
+
+def test_an_output_or_report_that_is_a_fifo_is_refused_without_opening_it(aerofmu, tmp_path):
+    for option, name in (("--output", "run.csv"), ("--report", "report.json")):
+        fifo = tmp_path / name
+        os.mkfifo(fifo)
+        code, out, err = aerofmu("run", PAIR, "--no-progress", option, fifo)
+        assert (code, err) == (2, f"aerofmu run: {option[2:]} {fifo}: not a regular file\n")
