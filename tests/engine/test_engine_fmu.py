@@ -108,6 +108,15 @@ def test_parameters_that_make_no_engine_fail_initialisation_naming_the_parameter
 
 
 @ENGINES
+def test_a_map_parameter_naming_a_device_fails_initialisation_unread(built, name):
+    """``compressor_map=/dev/zero`` was read until MemoryError (issue 17, item 7)."""
+    instance = started(built, name, initialise=False, compressor_map="/dev/zero")
+    text = refused_at_initialisation(instance)
+    instance.free()
+    assert any("compressor_map" in e and "map file /dev/zero: not a regular file" in e for e in text), text
+
+
+@ENGINES
 def test_starvation_flames_out_without_nan_and_relights(built, name):
     instance = started(built, name)
     thrust0, = instance.get("net_thrust")
