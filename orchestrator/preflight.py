@@ -13,10 +13,14 @@ is damaged or belongs to another system. What it returns is what the run then us
 from __future__ import annotations
 
 import fnmatch
+import logging
 import math
+import os
 import tempfile
 from dataclasses import dataclass, field
 from pathlib import Path
+
+from fmus.arguments import UsageError, data_file
 
 from .ssp.fmu_interface import FmuInterface, FmuVariable, read_fmu_interface
 from .system import System, SystemDefinitionError
@@ -24,7 +28,10 @@ from .system import System, SystemDefinitionError
 #: The most (sub-)steps a run may take: steps of the macro step between start and stop,
 #: times the largest step divisor. At the master's few microseconds per FMU step this
 #: is minutes to hours of wall time; more is almost certainly a mistaken step size.
+log = logging.getLogger("aerofmu.preflight")
+
 MAX_STEPS = 100_000_000
+MAX_CHECKPOINTS = 1000                 #: checkpoint times of one run (each is a file)
 FMI2_INTEGER = (-2**31, 2**31 - 1)     # fmi2Integer is a C int
 COUPLED = ("Real", "Integer", "Boolean", "String", "Enumeration")
 
@@ -63,6 +70,7 @@ def check_run(system: System, *, stop_time, options, parameters: dict | None, ou
         if problem:
             raise SystemDefinitionError(f"component {name!r} ({Path(spec.source).name}): {problem}")
     _check_capabilities(interfaces, options, checkpoint_at)
+    _warn_repeated_names(system, interfaces)
     start = finite(system.start_time, f"system {system.name!r} start time")
     stop = finite(stop_time if stop_time is not None else (system.stop_time or 10.0), "stop time")
     if not stop > start:
@@ -100,6 +108,9 @@ def check_run(system: System, *, stop_time, options, parameters: dict | None, ou
             given[name] = typed
     _check_names(system, interfaces, record, scenario)
     times = sorted(finite(t, "checkpoint time") for t in checkpoint_at or ())
+    if len(times) > MAX_CHECKPOINTS:
+        raise SystemDefinitionError(f"--checkpoint-at: {len(times)} checkpoint times, more than the "
+                                    f"limit of {MAX_CHECKPOINTS}")
     plan = RunPlan(stop, step, given, interfaces, checkpoint_at=times)
     if resume is not None:
         from . import checkpoint
@@ -119,6 +130,16 @@ def check_run(system: System, *, stop_time, options, parameters: dict | None, ou
     if times:
         writable_folder(checkpoint_dir if checkpoint_dir is not None else ".", "checkpoint folder")
     return plan
+
+
+def _warn_repeated_names(system: System, interfaces: dict[str, FmuInterface]) -> None:
+    """One warning per FMU whose model description repeats variable names (the system
+    does not use them: reading it refused any use, naming the variable)."""
+    for path, interface in {i.path: i for i in interfaces.values() if i.repeated}.items():
+        names = ", ".join(f"{name} (lines {', '.join(map(str, lines))})"
+                          for name, lines in sorted(interface.repeated.items()))
+        log.warning("%s declares variable names more than once, which FMI forbids: %s; system %r "
+                    "does not use them, so they are left out", interface.label, names, system.name)
 
 
 def _check_capabilities(interfaces: dict[str, FmuInterface], options, checkpoint_at) -> None:
@@ -187,7 +208,8 @@ def parameter_value(interface: FmuInterface, name: str, value, label: str):
     checked against its causality, its [min, max] and, for Real, finiteness."""
     variable = interface.variables.get(name)
     if variable is None:
-        raise SystemDefinitionError(f"{label}: {interface.label} has no variable {name!r}")
+        raise SystemDefinitionError(f"{label}: {interface.label} has no variable {name!r}"
+                                    f"{interface.ambiguity(name)}")
     if not variable.settable_before_initialization and variable.initial != "exact":
         raise SystemDefinitionError(f"{label}: {name!r} is {variable.causality}/{variable.variability} "
                                     "and cannot be given a value")
@@ -206,7 +228,7 @@ def _typed(variable: FmuVariable, value, label: str):
         raise SystemDefinitionError(f"{label}: {variable.name!r} is of type {kind}, which this master "
                                     "cannot set")
     if kind == "String":
-        return str(value)
+        return _file_name_checked(str(value), label)
     if kind == "Boolean":
         if isinstance(value, bool):
             return value
@@ -250,6 +272,23 @@ def _typed(variable: FmuVariable, value, label: str):
     return number
 
 
+def _file_name_checked(text: str, label: str) -> str:
+    """A String value that names an existing path must name a regular file of at most
+    ``fmus.arguments.MAX_DATA_FILE_BYTES`` (an FMU reading a file its parameter names, such
+    as an engine map, would otherwise read a device, hang on a FIFO, or read a huge file);
+    any other text (a name the FMU resolves itself) passes."""
+    try:
+        exists = bool(text) and "\0" not in text and os.path.lexists(text)
+    except (OSError, ValueError):
+        exists = False
+    if exists:
+        try:
+            data_file(text, f"{label}: names")
+        except UsageError as exc:
+            raise SystemDefinitionError(str(exc)) from None
+    return text
+
+
 def writable_folder(folder, what: str) -> Path:
     """``folder``, created if missing, after a probe file was written in it."""
     folder = Path(folder)
@@ -271,6 +310,8 @@ def writable_file(path, what: str) -> Path:
     try:
         if path.is_dir():
             raise SystemDefinitionError(f"{what} {path}: is a folder, not a file")
+        if path.exists() and not path.is_file():   # a FIFO would block the open below
+            raise SystemDefinitionError(f"{what} {path}: not a regular file")
     except OSError as exc:
         raise SystemDefinitionError(f"{what} {path}: {exc.strerror or exc}") from None
     writable_folder(path.parent, f"{what} {path}: its folder")

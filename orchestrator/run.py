@@ -26,9 +26,10 @@ import numpy as np
 
 from . import checkpoint
 from .archive import ArchiveError, ExtractionPool
-from .component import ComponentFailure
+from .component import ComponentFailure, TerminationRequested
 from .master import Master, MasterOptions
 from .preflight import check_run
+from .results import OutputClaim
 from .system import System, SystemDefinitionError
 
 log = logging.getLogger("aerofmu.run")
@@ -78,27 +79,90 @@ class Interrupted(KeyboardInterrupt):
         self.signum = signum
 
 
+#: the command named by the message of a run ended at once (``aerofmu run``, ``aerofmu fly``)
+COMMAND = "aerofmu"
+
+
 class SignalGuard:
     """What :func:`interruptible` caught. While ``deferred`` (FMUs are alive: a pythonfmu
     FMU runs Python in this interpreter, where an exception raised by a signal handler
     would surface inside the FMU as fmi2Fatal) a signal is only recorded, and the run loop
-    calls :meth:`check` between steps."""
+    calls :meth:`check` between steps; ``cleaning`` while the run frees its FMUs."""
 
     def __init__(self):
         self.received: int | None = None
         self.deferred = False
+        self.cleaning = False
+        self.count = 0
 
     def check(self) -> None:
         if self.received is not None:
             raise Interrupted(self.received)
 
 
+def _end_at_once(signum: int) -> None:
+    """A second signal while a unit has not returned from a call (or a third during the
+    cleanup): remove this process's extraction folders and output locks and exit now.
+    Rows flushed so far stay in the results file (at most ``flush_seconds`` are lost)."""
+    import os
+    import shutil
+    import sys
+
+    from .archive import MADE_FOLDERS
+    from .results import LIVE_CLAIMS
+    for folder in list(MADE_FOLDERS):
+        shutil.rmtree(folder, ignore_errors=True)
+    for claim in list(LIVE_CLAIMS):
+        with contextlib.suppress(OSError):
+            claim.lock.unlink(missing_ok=True)
+    name = signal.Signals(signum).name
+    with contextlib.suppress(OSError):
+        sys.stderr.write(f"{COMMAND}: interrupted by {name}, twice: a unit did not return from a call, "
+                         "so the run ended at once (results up to the last flush kept)\n")
+        sys.stderr.flush()
+    os._exit(128 + signum)
+
+
+class _Watchdog(threading.Thread):
+    """Counts SIGINT/SIGTERM through ``signal.set_wakeup_fd``, which the C-level handler
+    writes to even while the main thread is inside an FMU's native call (where no Python
+    handler runs): the second signal of a run still under way (the third during its
+    cleanup) ends the process at once (:func:`_end_at_once`)."""
+
+    def __init__(self, guard: SignalGuard):
+        super().__init__(name="aerofmu-signal-watchdog", daemon=True)
+        import os
+        self.guard = guard
+        self._read, self._write = os.pipe()
+        os.set_blocking(self._write, False)
+        self.previous = signal.set_wakeup_fd(self._write, warn_on_full_buffer=False)
+
+    def run(self) -> None:
+        import os
+        while data := os.read(self._read, 64):
+            for signum in data:
+                if signum not in (signal.SIGINT, signal.SIGTERM):
+                    continue
+                self.guard.count += 1
+                if self.guard.deferred and self.guard.count >= (3 if self.guard.cleaning else 2):
+                    _end_at_once(signum)
+
+    def stop(self) -> None:
+        import os
+        signal.set_wakeup_fd(self.previous)
+        os.close(self._write)          # the thread reads end of file and returns
+        self.join(timeout=5)
+        os.close(self._read)
+
+
 @contextlib.contextmanager
 def interruptible():
     """SIGINT and SIGTERM raise :class:`Interrupted` (at once, or at the next
     :meth:`SignalGuard.check` while deferred); a second signal during the cleanup that
-    follows is ignored, so results are flushed and FMUs freed. Outside the main thread
-    (where Python cannot take signals) nothing changes."""
+    follows is ignored, so results are flushed and FMUs freed. A second signal while a
+    unit is inside a call that does not return ends the process at once (a third during
+    the cleanup; :class:`_Watchdog`). Outside the main thread (where Python cannot take
+    signals) nothing changes."""
     guard = SignalGuard()
     if threading.current_thread() is not threading.main_thread():
         yield guard
@@ -111,9 +175,12 @@ def interruptible():
                 raise Interrupted(signum)
 
     previous = {s: signal.signal(s, handler) for s in (signal.SIGINT, signal.SIGTERM)}
+    watchdog = _Watchdog(guard)
+    watchdog.start()
     try:
         yield guard
     finally:
+        watchdog.stop()
         for s, old in previous.items():
             signal.signal(s, old)
 
@@ -147,7 +214,9 @@ def _recorded(master: Master, patterns: list[str] | None) -> tuple[list[str], li
     units = []
     for name in names:
         component, variable = master.system.split(name)
-        units.append(master.components[component].instance.variables[variable].unit)
+        declared = master.components[component].instance.variables[variable]
+        # the variable's own unit, else its declaredType's (fmpy leaves .unit None there)
+        units.append(declared.unit or getattr(declared.declaredType, "unit", None))
     return names, units, constants
 
 
@@ -206,11 +275,13 @@ def simulate(system: System | str | Path, *, stop_time: float | None = None,
                          output=output, decimation=decimation, checkpoint_at=checkpoint_at,
                          checkpoint_dir=checkpoint_dir, resume=resume, report=report,
                          record=record, scenario=scenario)
+        # the results file is ours before anything runs: a second run writing it is refused
+        claim = OutputClaim(output) if output is not None else contextlib.nullcontext()
         # NaN and inf are reported by the run's own check (or allowed), not as numpy warnings
-        with ExtractionPool() as pool, np.errstate(over="ignore", invalid="ignore"):
+        with claim, ExtractionPool() as pool, np.errstate(over="ignore", invalid="ignore"):
             unpacked = _unpacked(system, pool)
             return _run(unpacked, pool, plan, options, scenario, output, record, decimation,
-                        checkpoint_dir, progress, guard, allow_nonfinite)
+                        checkpoint_dir, progress, guard, allow_nonfinite, claim)
 
 
 def _unpacked(system: System, pool: ExtractionPool) -> System:
@@ -229,7 +300,7 @@ def _unpacked(system: System, pool: ExtractionPool) -> System:
 
 def _run(system: System, pool: ExtractionPool, plan, options: MasterOptions, scenario, output,
          record, decimation, checkpoint_dir, progress, guard: SignalGuard,
-         allow_nonfinite: bool = False) -> RunResult:
+         allow_nonfinite: bool = False, claim: OutputClaim | None = None) -> RunResult:
     stop = plan.stop_time
     started = clock.perf_counter()
     result = RunResult("failed", system.start_time)
@@ -263,7 +334,8 @@ def _run(system: System, pool: ExtractionPool, plan, options: MasterOptions, sce
                 strings = _string_outputs(master, record)
                 if strings:
                     metadata["string_outputs_at_start"] = strings
-            writer = open_writer(Path(output), names, units, decimation=decimation, metadata=metadata)
+            writer = open_writer(Path(output), names, units, decimation=decimation, metadata=metadata,
+                                 claim=claim)
             result.output = Path(output)
         from .progress import Progress
         bar = Progress(stop, enabled=progress, start_time=master.time)
@@ -334,9 +406,15 @@ def _run(system: System, pool: ExtractionPool, plan, options: MasterOptions, sce
             bar.update(master.time)
         if writer is not None and writer.last_time != master.time:
             record_row(force=True)  # the last row of a decimated run
+    except TerminationRequested as request:     # FMI 3.0: the FMU ends the simulation
+        result.status, result.reason = "stopped", str(request)
     except ComponentFailure as failure:
-        result.status, result.reason = "failed", str(failure)
-        log.error("%s", failure)
+        if guard.received is not None:    # the signal reached the FMU's own code
+            result.status, result.signal = "interrupted", guard.received
+            result.reason = f"interrupted by {signal.Signals(guard.received).name}"
+        else:
+            result.status, result.reason = "failed", str(failure)
+            log.error("%s", failure)
     except Interrupted as interrupt:
         result.status, result.signal = "interrupted", interrupt.signum
         result.reason = f"interrupted by {signal.Signals(interrupt.signum).name}"
@@ -349,6 +427,7 @@ def _run(system: System, pool: ExtractionPool, plan, options: MasterOptions, sce
         log.error("run failed: %s", result.reason)
         log.debug("run failed", exc_info=True)
     finally:
+        guard.cleaning = True
         if bar is not None:
             bar.close()
         kept = []

@@ -24,8 +24,10 @@ PAIR = REPO / "ssp" / "oscillator_pair.ssp"
 
 
 @pytest.fixture
-def aerofmu(capsys, caplog):
-    """``aerofmu(*argv)`` -> (exit status, stdout, stderr); asserts no traceback anywhere."""
+def aerofmu(capsys, caplog, tmp_path, monkeypatch):
+    """``aerofmu(*argv)`` -> (exit status, stdout, stderr) in a scratch folder (a run writes
+    results/<system>.h5 there by default); asserts no traceback anywhere."""
+    monkeypatch.chdir(tmp_path)
 
     def run(*argv):
         caplog.clear()
@@ -45,8 +47,7 @@ def refused(aerofmu, pattern: str, *argv, status: int = 2) -> str:
     code, out, err = aerofmu(*argv)
     assert code == status, (code, out, err)
     assert re.search(pattern, err), f"{pattern!r} not in {err!r}"
-    if not err.startswith("usage:"):                 # argparse prints its usage first
-        assert err.count("\n") == 1, err              # else: one message, one line
+    assert err.count("\n") == 1, err                  # one message, one line (argparse's too)
     return err
 
 
@@ -241,8 +242,9 @@ def test_check_swap_inspects_the_replacement_before_anything(aerofmu, tmp_path):
     refused(aerofmu, r"aerofmu check-swap: not a safe FMU archive: Evil\.fmu: entry .* would be written outside",
             "check-swap", PAIR, f"a={evil}")
     refused(aerofmu, r"swap 'a' must be NAME=VALUE", "check-swap", PAIR, "a")
-    code, out, _ = aerofmu("check-swap", PAIR, f"b={tmp_path / 'none.fmu'}")
-    assert code == 1 and "none.fmu: no such FMU file" in out
+    # a replacement that does not exist is bad input (2), not an incompatible FMU (1)
+    refused(aerofmu, r"^aerofmu check-swap: .*none\.fmu: no such FMU file$", "check-swap", PAIR,
+            f"b={tmp_path / 'none.fmu'}")
 
 
 # ---------------------------------------------------------------- SSD values
@@ -324,9 +326,29 @@ def damaged_checkpoint(saved, path, edit):
     (lambda e: {**e, "checkpoint.json": e["checkpoint.json"].replace(b'"time_compensation"', b'"other"')},
      r"checkpoint\.json has no master entry time_compensation"),
     (lambda e: {**e, "../x": b""}, r"entry '\.\./x' would be written outside"),
+    # issue 17, item 12: everything a resume reads is checked before anything is instantiated
+    (lambda e: {**e, "checkpoint.json": b"[" * 100000 + b"]" * 100000},
+     r"checkpoint\.json is damaged \(nested too deeply\)"),
+    (lambda e: {**e, "checkpoint.json": e["checkpoint.json"].replace(b'"time":0.5', b'"time":-5.0', 1)},
+     r"the checkpoint is at t = -5 s, before the start time 0 s"),
+    (lambda e: {**e, "checkpoint.json": e["checkpoint.json"].replace(b'"time":0.5', b'"time":1.5', 1)},
+     r"the checkpoint is at t = 1\.5 s, not before the stop time 1 s"),
+    (lambda e: {**e, "checkpoint.json": e["checkpoint.json"].replace(b'"step_size":0.01', b'"step_size":-1', 1)},
+     r"checkpoint\.json: the master's step_size -1 is not positive"),
+    (lambda e: {**e, "states/a.bin": b"garbage"},
+     r"states/a\.bin is not the state saved for component 'a' \(FMU \{.*\}\): damaged, or another component's$"),
+    (lambda e: {**e, "states/a.bin": e["states/b.bin"], "states/b.bin": e["states/a.bin"]},
+     r"states/a\.bin is not the state saved for component 'a'"),
+    (lambda e: {**e, "states/c.bin": e["states/a.bin"]}, r"states/c\.bin is not recorded in checkpoint\.json"),
 ])
-def test_a_damaged_checkpoint_names_what_is_wrong(aerofmu, saved_checkpoint, tmp_path, edit, pattern):
+def test_a_damaged_checkpoint_names_what_is_wrong(aerofmu, saved_checkpoint, tmp_path, edit, pattern, monkeypatch):
+    import orchestrator.run as run_module
+
+    def no_master(*_, **__):
+        raise AssertionError("instantiated")
+
     path = damaged_checkpoint(saved_checkpoint, tmp_path / "damaged.zip", edit)
+    monkeypatch.setattr(run_module, "Master", no_master)
     refused(aerofmu, pattern, *run_pair("--resume", path))
 
 
