@@ -11,6 +11,7 @@ the cruise start), the trimmed start is recomputed for them before the run
 from __future__ import annotations
 
 import math
+import re
 import time
 import tomllib
 from dataclasses import dataclass, field
@@ -134,6 +135,25 @@ def fly(name: str, engine: str = "turbofan", out: Path = Path("flights"), *,
 
 
 # ---------------------------------------------------------------------- summaries
+def engines(results) -> list[str]:
+    """The engine components of a results file (``engine_1``, ``engine_2``, ...)."""
+    return sorted({name.split(".")[0] for name in results.names
+                   if re.fullmatch(r"engine_\d+\.net_thrust", name)},
+                  key=lambda name: int(name.split("_")[1]))
+
+
+def track_length(north: np.ndarray, east: np.ndarray) -> float:
+    """The length of the recorded ground track: the sum of its chords (m)."""
+    return float(np.sum(np.hypot(np.diff(north), np.diff(east))))
+
+
+def mean_tsfc(t: np.ndarray, fuel_flow: np.ndarray, thrust: np.ndarray) -> float:
+    """Fuel burnt over thrust impulse (kg/(N.s)): the TSFC the range equation 4.101 needs,
+    each instant weighted by its thrust; NaN if the engine gave no thrust."""
+    impulse = np.trapezoid(thrust, t)
+    return float(np.trapezoid(fuel_flow, t) / impulse) if impulse > 0.0 else math.nan
+
+
 def summary(result: FlightResult) -> dict[str, float]:
     """The figures that matter for every flight, from its results file."""
     r = read_results(result.output)
@@ -143,7 +163,10 @@ def summary(result: FlightResult) -> dict[str, float]:
     values = {
         "simulated time (s)": float(t[-1]),
         "real-time factor": result.real_time_factor,
-        "distance (km)": float(np.hypot(north[-1] - north[0], east[-1] - east[0]) / 1000.0),
+        # no wind in the Airframe: the ground track is the track through the air
+        "distance along the track (km)": track_length(north, east) / 1000.0,
+        "straight line start to end (km)": float(np.hypot(north[-1] - north[0],
+                                                          east[-1] - east[0]) / 1000.0),
         "fuel burnt (kg)": float(fuel[0] - fuel[-1]),
         "CG travel x (mm)": float((r["airframe.cg_x"][-1] - r["airframe.cg_x"][0]) * 1000.0),
         "altitude change (m)": float(r["airframe.altitude"][-1] - r["airframe.altitude"][0]),
@@ -153,9 +176,17 @@ def summary(result: FlightResult) -> dict[str, float]:
                                        - r["airframe.true_airspeed"][0]),
         "largest heading deviation (deg)": float(np.degrees(np.max(np.abs(np.unwrap(
             r["airframe.yaw"]) - r["airframe.yaw"][0])))),
-        "mean TSFC (kg/(N.s))": float(np.mean(r["engine_1.tsfc"])),
-        "wing tip deflection at the end (m)": float(r["structure.wing_tip_deflection_stbd"][-1]),
     }
+    units = engines(r)
+    for unit in units:
+        values[f"TSFC {unit.replace('_', ' ')} (kg/(N.s))"] = mean_tsfc(
+            t, r[f"{unit}.fuel_flow"], r[f"{unit}.net_thrust"])
+    if len(units) > 1:
+        values["TSFC all engines (kg/(N.s))"] = mean_tsfc(
+            t, sum(r[f"{unit}.fuel_flow"] for unit in units),
+            sum(r[f"{unit}.net_thrust"] for unit in units))
+    values["wing tip deflection at the end (m)"] = float(
+        r["structure.wing_tip_deflection_stbd"][-1])
     return values
 
 

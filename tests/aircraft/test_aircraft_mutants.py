@@ -366,19 +366,27 @@ def test_prepared_system_restarts_only_for_a_start_or_a_loading(monkeypatch, tmp
 
 
 SUMMARY_NAMES = ["airframe.north", "airframe.east", "fuel.fuel_mass", "airframe.cg_x",
-                 "airframe.altitude", "airframe.true_airspeed", "airframe.yaw", "engine_1.tsfc",
-                 "structure.wing_tip_deflection_stbd"]
+                 "airframe.altitude", "airframe.true_airspeed", "airframe.yaw",
+                 "engine_1.net_thrust", "engine_1.fuel_flow", "engine_2.net_thrust",
+                 "engine_2.fuel_flow", "structure.wing_tip_deflection_stbd"]
 
 
 def _flight_result(path: Path, wall_time: float = 4.0) -> FlightResult:
-    """100 s of a flight whose summary is known by construction."""
-    times = np.arange(101.0)
+    """100 s of a flight whose summary is known by construction: a straight leg of 30 s
+    at 250 m/s, then a quarter circle of radius 6 km (speed 6000 pi / 140 m/s)."""
+    times = np.arange(2001) * 0.05
+    turn = np.clip((times - 30.0) / 70.0, 0.0, 1.0) * math.pi / 2
+    north = 1000.0 + 250.0 * np.minimum(times, 30.0) + 6000.0 * np.sin(turn)
+    east = -500.0 + 6000.0 * (1.0 - np.cos(turn))
     heading = 3.0 + 0.01 * times                          # through +pi: wrapped below
     altitude = 11000.0 + np.interp(times, [0.0, 30.0, 100.0], [0.0, 7.0, -2.0])
-    columns = [1000.0 + 200.0 * times, -500.0 + 150.0 * times, 20000.0 - 0.5 * times,
+    # engine 1 flames out at t = 50 s; engine 2 burns 1.6e-5 kg/(N.s) throughout
+    thrust_1 = np.where(times < 50.0, 40000.0, 0.0)
+    columns = [north, east, 20000.0 - 0.5 * times,
                -1.3 + 2e-5 * times, altitude, 230.0 + 0.015 * times,
-               np.angle(np.exp(1j * heading)), 1.6e-5 + 2e-9 * times,
-               np.r_[np.zeros(100), 0.42]]
+               np.angle(np.exp(1j * heading)), thrust_1, 1.5e-5 * thrust_1,
+               40000.0 + 100.0 * times, 1.6e-5 * (40000.0 + 100.0 * times),
+               np.r_[np.zeros(times.size - 1), 0.42]]
     writer = open_writer(path, SUMMARY_NAMES, [None] * len(SUMMARY_NAMES))
     for k, t in enumerate(times):
         writer.write(t, [float(c[k]) for c in columns])
@@ -389,23 +397,48 @@ def _flight_result(path: Path, wall_time: float = 4.0) -> FlightResult:
 
 def test_summary_figures_by_hand(tmp_path):
     values = summary(_flight_result(tmp_path / "f.csv"))
+    # engine 1: 40 kN until 49.95 s, then 0 from 50 s (the trapezoid halves the interval)
+    impulse_1 = 40000.0 * 49.975
+    impulse_2 = 40000.0 * 100.0 + 50.0 * 100.0 ** 2
     expected = {
         "simulated time (s)": 100.0,
         "real-time factor": 25.0,                         # 100 s simulated in 4 s
-        "distance (km)": 25.0,                            # 100 s at hypot(200, 150) m/s
+        "distance along the track (km)": 7.5 + 3.0 * math.pi,   # 30 s at 250 m/s + 6 km x pi/2
+        "straight line start to end (km)": math.hypot(7.5 + 6.0, 6.0),
         "fuel burnt (kg)": 50.0,
         "CG travel x (mm)": 2.0,
         "altitude change (m)": -2.0,
         "largest altitude deviation (m)": 7.0,
         "airspeed change (m/s)": 1.5,
         "largest heading deviation (deg)": math.degrees(1.0),   # 3.0 to 4.0 rad, across +-pi
-        "mean TSFC (kg/(N.s))": 1.61e-5,                  # mean of a ramp at even points
+        "TSFC engine 1 (kg/(N.s))": 1.5e-5,
+        "TSFC engine 2 (kg/(N.s))": 1.6e-5,
+        "TSFC all engines (kg/(N.s))": (1.5e-5 * impulse_1 + 1.6e-5 * impulse_2)
+        / (impulse_1 + impulse_2),
         "wing tip deflection at the end (m)": 0.42,
     }
     assert list(values) == list(expected)
     for key, value in expected.items():
-        # a CSV results file keeps 17 significant digits; the differences lose a few
-        assert values[key] == pytest.approx(value, rel=1e-9, abs=1e-12), key
+        # the track's chords (0.05 s, 0.0011 rad of arc each) fall short of the arc by
+        # (0.0011)^2 / 24 = 5e-8 of it; a CSV file keeps 17 digits, differences lose a few
+        assert values[key] == pytest.approx(value, rel=1e-7, abs=1e-12), key
+
+
+def test_track_length_is_the_integral_of_the_ground_speed():
+    """Independent of the chords: the trapezoid of the speed of a wandering track."""
+    t = np.linspace(0.0, 200.0, 4001)
+    north = 230.0 * t + 400.0 * np.sin(0.05 * t)
+    east = 300.0 * np.cos(0.03 * t)
+    speed = np.hypot(230.0 + 20.0 * np.cos(0.05 * t), -9.0 * np.sin(0.03 * t))
+    assert flights_module.track_length(north, east) == pytest.approx(
+        np.trapezoid(speed, t), rel=1e-6)
+
+
+def test_tsfc_of_an_engine_without_thrust_is_not_a_number():
+    t = np.arange(3.0)
+    assert math.isnan(flights_module.mean_tsfc(t, np.ones(3), np.zeros(3)))
+    assert flights_module.mean_tsfc(t, np.array([1.0, 2.0, 3.0]), np.array([1e5, 1e5, 1e5])) \
+        == pytest.approx(2e-5)
 
 
 def test_real_time_factor_of_a_run_without_wall_time_is_infinite(tmp_path):
@@ -476,9 +509,9 @@ def test_summary_text_lists_the_run_and_every_summary_figure(tmp_path):
     assert text[0] == "f (turbofan): "
     assert text[1].startswith("completed at t = 100 s")
     assert f"  {'simulated time (s)':36s} {100.0:12.6g}" in text
-    assert f"  {'distance (km)':36s} {25.0:12.6g}" in text
+    assert f"  {'distance along the track (km)':36s} {7.5 + 3.0 * math.pi:12.6g}" in text
     assert sum(line.startswith("  ") and line[38:].strip() != "" for line in text) >= 11
     assert text[-2] == f"  figure: {tmp_path / 'f_1.png'}"
     assert text[-1] == "  set-up (trimmed start) 1.0 s, total 5.0 s"
     result.run.output = None
-    assert not any("distance (km)" in line for line in flights_module.summary_text(result).splitlines())
+    assert not any("distance" in line for line in flights_module.summary_text(result).splitlines())
