@@ -233,6 +233,11 @@ def _add_run(commands) -> None:
     run.set_defaults(run=_run)
 
 
+def help_text(doc: str) -> str:
+    """A docstring as ``--help`` shows it: without reStructuredText's literal quotes."""
+    return doc.replace("``", "")
+
+
 def _debug_flag(parser) -> None:
     parser.add_argument("--debug", action="store_true", default=argparse.SUPPRESS,
                         help="show the traceback of a failure")
@@ -241,7 +246,7 @@ def _debug_flag(parser) -> None:
 def main(argv: list[str] | None = None) -> int:
     from fmus import __version__
 
-    parser = argparse.ArgumentParser(prog="aerofmu", description=__doc__,
+    parser = argparse.ArgumentParser(prog="aerofmu", description=help_text(__doc__),
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--version", action="version", version=f"aerofmu {__version__}")
     parser.add_argument("--debug", action="store_true", help="show the traceback of a failure")

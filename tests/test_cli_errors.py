@@ -416,3 +416,33 @@ def test_record_patterns_and_names_too_long(aerofmu, tmp_path):
             *run_pair("--output", tmp_path / ("r" * 300 + ".csv")))
     refused(aerofmu, r"File name too long", "run", tmp_path / ("s" * 300 + ".ssp"))
     refused(aerofmu, r"File name too long", *run_pair("--resume", tmp_path / ("c" * 300 + ".zip")))
+
+
+def test_help_shows_no_raw_literal_quotes(capsys):
+    """``--help`` of the command and of every subcommand (their descriptions are
+    docstrings written in reStructuredText) reads as plain text."""
+    import argparse
+
+    commands = []
+    original = argparse.ArgumentParser.parse_args
+
+    def record(parser, args=None, namespace=None):
+        for action in parser._actions:
+            if isinstance(action, argparse._SubParsersAction):
+                commands.extend(action.choices)
+        return original(parser, args, namespace)
+
+    argparse.ArgumentParser.parse_args = record
+    try:
+        with pytest.raises(SystemExit):
+            main(["--help"])
+    finally:
+        argparse.ArgumentParser.parse_args = original
+    texts = [capsys.readouterr().out]
+    assert "fly" in commands and "run" in commands
+    for command in commands:
+        with pytest.raises(SystemExit):
+            main([command, "--help"])
+        texts.append(capsys.readouterr().out)
+    assert all(text.strip() and "``" not in text for text in texts)
+    assert "aerofmu fly [FLIGHT]" in texts[commands.index("fly") + 1]

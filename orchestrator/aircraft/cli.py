@@ -14,9 +14,11 @@ from pathlib import Path
 
 
 def register(commands, debug_flag) -> None:
+    from ..cli import help_text
+
     fly = commands.add_parser("fly", help="fly the whole aircraft: cruise, step climb, doublet, "
                               "throttle step, engine out, rate-one turn",
-                              description=__doc__,
+                              description=help_text(__doc__),
                               formatter_class=argparse.RawDescriptionHelpFormatter)
     fly.add_argument("flight", nargs="?", default="cruise", help="the flight (default: cruise)")
     fly.add_argument("--engine", choices=("turbofan", "turbojet"), default="turbofan")
