@@ -9,13 +9,21 @@ positive rudder nose left):
   ``tail = k_theta (theta - theta_c) + k_q q``;
 * autothrottle: ``thrust = k_v (V_t - V) + k_v_i z_v`` about the trim thrust, shared equally by
   the engines and converted to throttle by the engines' thrust per unit throttle;
-* heading and wing leveller: ``phi_c = clip(k_psi wrap(psi_t - psi), +-bank_limit)``, or
-  ``atan(V omega_c / g)`` for a commanded turn rate, or 0 (wing leveller alone);
+* heading and wing leveller: ``phi_c = clip(k_psi wrap(psi_t - psi), +-bank_limit)``, or 0
+  (wing leveller alone); a commanded turn rate ``omega_c`` (limited to the rate the bank
+  limit allows, ``g tan(phi_max) / V``) turns the heading target, ``psi_t' = omega_c``, and
+  adds its coordinated bank ``atan(V omega_c / g)`` to ``phi_c`` (feed-forward), so the
+  heading follows the commanded ramp and the roll-out captures the heading it ends on;
+  with ``roll_mode`` the target turns at ``omega_c`` through the bank loop's designed
+  second-order response, the rate the aircraft turns at when the feed-forward bank steps
+  (a step of ``omega_c`` has the same integral through it, so the heading change is
+  unchanged, but the aircraft is neither behind the target at the roll-in nor past it at
+  the roll-out);
   ``aileron = k_phi (phi_c - phi) - k_p p``;
 * yaw damper and turn coordinator: ``rudder = k_r (r - g sin(phi) cos(theta) / V) + k_beta beta
   + k_beta_i z_beta`` (the integral trims out a steady sideslip, e.g. of asymmetric thrust).
 
-Integrators (``z_vs``, ``z_v``, ``z_beta``) advance over each communication step and stop while
+Integrators (``z_vs``, ``z_v``, ``z_beta``, and ``psi_t`` in a turn) advance over each communication step and stop while
 their loop's output is saturated in the direction the error pushes it (conditional
 integration: anti-windup). Outputs are limited in magnitude and, between communication
 points, in rate. At engagement every error is zero at a trimmed start (targets at the
@@ -84,6 +92,10 @@ class Settings:
     engines: int
     gains: dict
     limits: dict
+    #: (natural frequency rad/s, damping) of the bank loop as designed: a commanded turn
+    #: rate passes through this second-order model before the heading target and the
+    #: feed-forward bank follow it; None: they follow the command at once
+    roll_mode: tuple[float, float] | None = None
 
 
 class ControlLaw:
@@ -105,11 +117,14 @@ class ControlLaw:
         self.airspeed_integral = 0.0
         self.sideslip_integral = 0.0
         self.heading_target = settings.target_heading
+        self.turn_reference = 0.0             # the modelled turn rate (roll_mode) and
+        self.turn_reference_rate = 0.0        # its rate
         self.previous = None          # outputs at the last communication point
         self.previous_step = 0.0      # the step that followed it (for the rate limits)
 
     _STATE = ("pitch_reference", "vertical_speed_integral", "airspeed_integral",
-              "sideslip_integral", "heading_target", "previous", "previous_step")
+              "sideslip_integral", "heading_target", "turn_reference", "turn_reference_rate",
+              "previous", "previous_step")
 
     @property
     def state(self) -> dict:
@@ -147,15 +162,24 @@ class ControlLaw:
         s = self.settings
         return s.trim_throttle + thrust / (s.engines * s.thrust_per_throttle)
 
-    def _bank_demand(self, m: Measurements, c: Commands) -> float:
+    def turn_rate(self, m: Measurements, c: Commands) -> float:
+        """The commanded turn rate, limited to the one the bank limit allows at this
+        airspeed (a level coordinated turn: ``omega = g tan(phi) / V``)."""
+        flyable = G0 * math.tan(self.settings.limits["bank_limit"]) / max(m.airspeed, 1.0)
+        return clip(c.turn_rate, -flyable, flyable)
+
+    def _bank_demand(self, m: Measurements, c: Commands, rate: float) -> float:
         s, k = self.settings, self.settings.gains
         limit = s.limits["bank_limit"]
-        if c.turn_rate:
-            return clip(math.atan(m.airspeed * c.turn_rate / G0), -limit, limit)
-        if s.heading_hold:
+        bank = 0.0
+        if rate:            # the coordinated bank of the turn rate, fed forward
+            bank = math.atan(m.airspeed * rate / G0)
+        if s.heading_hold:  # the heading target (moving in a turn) closes the loop
             error = wrap(self.heading_target + c.heading_offset - m.yaw)
-            return clip(k["heading_gain"] * error, -limit, limit)
-        return 0.0
+            bank += k["heading_gain"] * error
+        elif not rate:
+            return 0.0
+        return clip(bank, -limit, limit)
 
     # ----------------------------------------------------------------- interface
     def outputs(self, m: Measurements, c: Commands) -> tuple[float, float, float, float]:
@@ -177,8 +201,9 @@ class ControlLaw:
         if s.autothrottle:
             airspeed_error = self._airspeed_error(m, c)
             throttle = self._throttle(self._thrust_demand(airspeed_error))
-        if s.heading_hold or s.wing_leveller or c.turn_rate:
-            aileron = (k["roll_gain"] * (self._bank_demand(m, c) - m.roll)
+        rate = self.turn_rate(m, c) if c.turn_rate else 0.0
+        if s.heading_hold or s.wing_leveller or rate:
+            aileron = (k["roll_gain"] * (self._bank_demand(m, c, rate) - m.roll)
                        - k["roll_rate_gain"] * m.p)
         if s.yaw_damper:
             coordinated = G0 * math.sin(m.roll) * math.cos(m.pitch) / max(m.airspeed, 1.0)
@@ -216,7 +241,22 @@ class ControlLaw:
                 out[2] * self.settings.gains["sideslip_integral_gain"] * m.beta > 0.0
             if not pushing:
                 self.sideslip_integral += m.beta * step
-        if c.turn_rate:   # after a commanded turn, hold the heading it ends on
-            self.heading_target = wrap(m.yaw - c.heading_offset)
+        rate = self.turn_rate(m, c) if c.turn_rate else 0.0
+        if s.roll_mode is None:
+            if rate:      # the heading target turns at the (flyable) commanded rate
+                self.heading_target = wrap(self.heading_target + rate * step)
+        elif rate or self.turn_reference or self.turn_reference_rate:
+            # the heading target turns at the rate the aircraft will turn at: the command
+            # through the bank loop's model, omega'' = w^2 (omega_c - omega) - 2 zeta w omega'
+            # (semi-implicit Euler: stable for w step < 2; 0.016 here)
+            self.heading_target = wrap(self.heading_target + self.turn_reference * step)
+            frequency, damping = s.roll_mode
+            self.turn_reference_rate += step * (
+                frequency ** 2 * (rate - self.turn_reference)
+                - 2.0 * damping * frequency * self.turn_reference_rate)
+            self.turn_reference += step * self.turn_reference_rate
+            if not rate and abs(self.turn_reference) < 1e-9 \
+                    and abs(self.turn_reference_rate) < 1e-9:
+                self.turn_reference = self.turn_reference_rate = 0.0   # settled: 0.2 deg/h
         self.previous = list(out)
         self.previous_step = step

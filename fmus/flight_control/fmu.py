@@ -141,7 +141,7 @@ class FlightControlSlave(UnitSlave):
     role = "FlightControl"
     ports = _ports()
     bundle_data = ("data",)
-    state_attributes = ("_law_state",)
+    state_attributes = ("_law_state", "_turn_warned")
     default_experiment_times = (0.0, 60.0, 0.02)
     #: the setup engages the law at the measured start (no transient)
     setup_inputs = _MEASURED
@@ -161,10 +161,12 @@ class FlightControlSlave(UnitSlave):
             target_heading=self.target_heading, trim_throttle=self.trim_throttle,
             thrust_per_throttle=self.thrust_per_throttle, engines=int(self.engines),
             gains={name: getattr(self, name) for name in _GAINS},
-            limits={name: getattr(self, name) for name in _LIMITS})
+            limits={name: getattr(self, name) for name in _LIMITS},
+            roll_mode=(_DATA["design"]["roll_frequency"], _DATA["design"]["roll_damping"]))
 
     def setup(self):
         self._law = ControlLaw(self._settings(), Measurements(*_measured(self)))
+        self._turn_warned = False
         self._law_state = self._law.state
         self._publish()
 
@@ -174,12 +176,25 @@ class FlightControlSlave(UnitSlave):
 
     def step(self, current_time, step_size):
         measured, commands = Measurements(*_measured(self)), Commands(*_commands(self))
+        self._warn_of_an_unflyable_turn(measured, commands)
         self._law.advance(measured, commands, step_size)
         self._law_state = self._law.state
         self._publish(measured, commands)   # the same inputs: the same objects
 
     def update(self):
         self._publish()
+
+    def _warn_of_an_unflyable_turn(self, measured, commands):
+        """Once per excursion: a turn rate beyond what the bank limit allows is flown at
+        the rate it allows."""
+        flown = self._law.turn_rate(measured, commands)
+        if flown == commands.turn_rate:
+            self._turn_warned = False
+        elif not self._turn_warned:
+            self._turn_warned = True
+            self.warn(f"turn_rate_command {math.degrees(commands.turn_rate):.3g} deg/s needs more "
+                      f"bank than bank_limit {math.degrees(self.bank_limit):.3g} deg allows at "
+                      f"{measured.airspeed:.1f} m/s: flying {math.degrees(flown):.3g} deg/s")
 
     def _publish(self, measured=None, commands=None):
         if measured is None:

@@ -25,6 +25,7 @@ from fmus.flight_control.design import (closed_loop, design, linear_airframe, pa
 from fmus.flight_control.fmu import DATA_FILE
 
 H = 0.02
+G0 = 9.80665
 DATA = tomllib.loads(DATA_FILE.read_text())
 
 
@@ -169,10 +170,12 @@ def test_integrators_accumulate_their_errors_over_each_step_worked_by_hand():
     assert law.airspeed_integral == pytest.approx(-10 * H * 1.0, rel=1e-12)
     assert law.vertical_speed_integral == pytest.approx(-10 * H * k["altitude_gain"] * 10.0, rel=1e-12)
     assert law.sideslip_integral == pytest.approx(-10 * H * 0.01, rel=1e-12)
-    # a commanded turn leaves the heading it ends on as the target (less the offset)
+    # a commanded turn turns the heading target at the commanded rate (0.01 rad/s is
+    # flyable: the bank limit allows 0.0199 rad/s at 231 m/s), whatever the heading flown
     m.yaw = 0.3
-    law.advance(m, Commands(turn_rate=0.05, heading_offset=0.1), H)
-    assert law.heading_target == pytest.approx(0.2, abs=1e-15)
+    target = law.heading_target
+    law.advance(m, Commands(turn_rate=0.01, heading_offset=0.1), H)
+    assert law.heading_target == pytest.approx(target + 0.01 * H, abs=1e-15)
 
 
 def test_modes_off_pass_the_pilot_inputs_through():
@@ -300,6 +303,27 @@ def test_commanded_turn_rate_sets_the_bank_of_a_coordinated_turn(coupled):
     assert np.mean(turn_rate) == pytest.approx(rate, rel=0.03)
     bank = math.atan(run[-1, 2] * rate / 9.80665)        # coordinated: tan(phi) = V omega / g
     assert run[-1, 1] == pytest.approx(bank, rel=0.05)
+
+
+def test_a_turn_rate_beyond_the_bank_limit_is_warned_about_once_naming_the_limit(coupled):
+    """Rate one (3 deg/s) at cruise, 230 m/s, asks 51 deg of bank; the 25 deg limit
+    allows g tan(25 deg) / V = 1.14 deg/s, which is flown. One warning per excursion."""
+    pair = coupled()
+    three = math.radians(3.0)
+    run = pair.fly(40.0, record=("yaw", "roll"), commands=dict(turn_rate_command=three))
+    pair.fly(2.0, commands=dict(turn_rate_command=math.radians(0.5)))     # flyable: re-armed
+    pair.fly(2.0, commands=dict(turn_rate_command=-three))
+    warnings = [m.text for m in pair.fc.messages if m.status == 1 and "turn_rate_command" in m.text]
+    assert len(warnings) == 2
+    assert "turn_rate_command 3 deg/s needs more bank than bank_limit 25 deg allows at 230." \
+        in warnings[0] and warnings[0].endswith(" m/s: flying 1.14 deg/s")
+    assert warnings[1].startswith("fc") and "-3 deg/s" in warnings[1]
+    # the heading target turns at the flyable rate; the aircraft, at the bank limit, turns
+    # at it once rolled in (the last 10 s)
+    rate = np.diff(np.unwrap(run[-500:, 0])) / H
+    assert np.mean(rate) == pytest.approx(G0 * math.tan(DATA["limits"]["bank_limit"]) / 230.15,
+                                          rel=0.02)
+    assert np.max(np.abs(run[:, 1])) < DATA["limits"]["bank_limit"] + math.radians(1.0)
 
 
 def test_the_sideslip_integral_trims_out_a_steady_sideslip():

@@ -267,15 +267,35 @@ def test_turn_rate_command_banks_to_the_coordinated_angle_even_with_heading_hold
     rate = math.radians(1.0)
     aileron = law.outputs(m, Commands(turn_rate=rate))[1]
     assert aileron == pytest.approx(k["roll_gain"] * math.atan(230.0 * rate / G0), rel=1e-12)
-    # rate one (3 deg/s) at 230 m/s asks 51 deg of bank: limited to 25 deg
+    # rate one (3 deg/s) at 230 m/s asks 51 deg of bank: flown at the 25 deg limit's rate
+    flyable = G0 * math.tan(0.4363) / 230.0
+    assert law.turn_rate(m, Commands(turn_rate=math.radians(-3.0))) == pytest.approx(-flyable, rel=1e-12)
+    assert law.turn_rate(m, Commands(turn_rate=rate)) == rate
     aileron = law.outputs(m, Commands(turn_rate=math.radians(-3.0)))[1]
     assert aileron == pytest.approx(-k["roll_gain"] * 0.4363, rel=1e-12)
-    # after the turn the heading reached (less the offset) is the new target
-    m.yaw = 0.7
-    law.advance(m, Commands(turn_rate=rate, heading_offset=0.2), STEP)
-    assert law.heading_target == pytest.approx(0.5, abs=1e-15)
+    # the heading target turns at the flyable rate, and stays where the turn left it
+    law.heading_target = 0.5
+    law.advance(m, Commands(turn_rate=math.radians(3.0), heading_offset=0.2), STEP)
+    assert law.heading_target == pytest.approx(0.5 + flyable * STEP, abs=1e-15)
     law.advance(m, Commands(), STEP)
-    assert law.heading_target == pytest.approx(0.5, abs=1e-15)
+    assert law.heading_target == pytest.approx(0.5 + flyable * STEP, abs=1e-15)
+    # across +-pi it wraps
+    law.heading_target = math.pi - 0.5 * rate * STEP
+    law.advance(m, Commands(turn_rate=rate), STEP)
+    assert law.heading_target == pytest.approx(-math.pi + 0.5 * rate * STEP, abs=1e-15)
+
+
+def test_in_a_commanded_turn_heading_hold_adds_the_error_to_the_target_that_turns():
+    law, m = _law()
+    k = GAINS
+    rate = math.radians(0.5)
+    law.heading_target, m.yaw = 0.3, 0.28           # 0.02 rad behind the turning target
+    bank = math.atan(230.0 * rate / G0) + k["heading_gain"] * (0.3 + 0.01 - 0.28)
+    aileron = law.outputs(m, Commands(turn_rate=rate, heading_offset=0.01))[1]
+    assert aileron == pytest.approx(k["roll_gain"] * bank, rel=1e-12)
+    m.yaw = 0.3 - 1.0                                 # far behind: the bank limit
+    assert law.outputs(m, Commands(turn_rate=rate))[1] == pytest.approx(k["roll_gain"] * 0.4363,
+                                                                         rel=1e-12)
 
 
 def test_every_output_is_limited_in_magnitude_both_ways():
@@ -380,7 +400,7 @@ def test_state_round_trip_restores_the_same_outputs():
     law.advance(m, Commands(), 1.0)
     law.restore(saved)
     assert law.outputs(m, Commands()) == first
-    assert saved["heading_target"] == pytest.approx(0.02, abs=1e-15)
+    assert saved["heading_target"] == pytest.approx(0.01 * STEP, abs=1e-15)
 
 
 def test_trim_throttle_and_engines_convert_thrust():
@@ -466,3 +486,31 @@ def test_sideslip_anti_windup_at_the_negative_limit_and_without_an_integral_gain
     m.beta = 0.01
     law.advance(m, Commands(rudder=1.0), 100.0)
     assert law.outputs(m, Commands(rudder=1.0))[2] == LIMITS["rudder_limit"]
+
+
+def test_with_the_roll_mode_the_turn_follows_the_bank_loops_step_response():
+    """The feed-forward bank steps with the command; the heading target turns at the
+    command through the second-order model (0.8 rad/s, damping 0.8), against its closed
+    form; after the command ends the heading target has turned the commanded rate times
+    the duration (a step and its model have the same integral)."""
+    law, m = _law(heading_hold=False, wing_leveller=False, roll_mode=(0.8, 0.8))
+    rate, k = math.radians(1.0), GAINS
+    w, z = 0.8, 0.8
+    wd = w * math.sqrt(1.0 - z * z)
+    feed_forward = k["roll_gain"] * math.atan(230.0 * rate / G0)
+    assert law.outputs(m, Commands(turn_rate=rate))[1] == pytest.approx(feed_forward, rel=1e-12)
+    for n in range(1, 251):                                          # 5 s
+        law.advance(m, Commands(turn_rate=rate), STEP)
+    t = 250 * STEP
+    closed = 1.0 - math.exp(-z * w * t) * (math.cos(wd * t) + z / math.sqrt(1 - z * z) * math.sin(wd * t))
+    # semi-implicit Euler's error is of order w h = 0.016 of the response
+    assert law.turn_reference == pytest.approx(rate * closed, rel=0.02)
+    assert law.outputs(m, Commands(turn_rate=rate))[1] == pytest.approx(feed_forward, rel=1e-12)
+    # the target integrates the modelled rate: behind the command by its lag, 2 zeta / w
+    assert law.heading_target == pytest.approx(rate * (t - 2.0 * z / w), rel=0.1)
+    for n in range(250):                                             # 10 s in all, then off
+        law.advance(m, Commands(turn_rate=rate), STEP)
+    for n in range(2500):                                            # 50 s to settle
+        law.advance(m, Commands(), STEP)
+    assert law.turn_reference == 0.0 and law.turn_reference_rate == 0.0
+    assert law.heading_target == pytest.approx(rate * 10.0, rel=2e-3)
