@@ -199,3 +199,32 @@ def test_modes_are_named_from_their_eigenvalues():
     assert values["spiral"] == pytest.approx(0.004) and values["roll subsidence"] == pytest.approx(-1.5)
     assert sorted(m.eigenvalue.real for m in slow if m.name == "short period (real)") == \
         pytest.approx([-3.0, -2.0])
+
+
+def test_thrust_slopes_enter_the_axial_force_and_the_pitching_moment_only():
+    """With the thrust following speed and altitude, the longitudinal matrix changes by
+    hand-derived terms: d(u')/du = (dT/dV)(u0/V0)/m, d(u')/dh = (dT/dh)/m (thrust along
+    the body x axis), d(q')/dx = dz dT/dx / Iyy (the engines' offset below the CG; the
+    pitching moment's alpha-dot term, alpha' = (u w' - w u') / V^2, adds 0.15 % through
+    u'), and nothing in the kinematics; the trim's thrust is left on the model."""
+    model = default_model()
+    solution = trim(model, 6, CRUISE_ALTITUDE, CRUISE_SPEED)
+    thrust = model.thrust
+    fixed = linearise(model, solution, 6)["longitudinal"]
+    slopes = (90.0, -9.0)
+    varying = linearise(model, solution, 6, slopes)["longitudinal"]
+    assert model.thrust == thrust
+    u0, w0 = solution.state[0], solution.state[2]
+    speed = math.hypot(u0, w0)
+    change = varying - fixed
+    mass = model.mass
+    # central differences of a linear thrust term: exact but for rounding
+    assert change[0, 0] == pytest.approx(slopes[0] * u0 / speed / mass, rel=1e-5)
+    assert change[0, 1] == pytest.approx(slopes[0] * w0 / speed / mass, rel=1e-4)
+    assert change[0, 4] == pytest.approx(slopes[1] / mass, rel=1e-5)
+    arm = model.thrust_pitch / thrust                    # (z_engine - z_cg) per newton
+    assert change[2, 0] == pytest.approx(arm * slopes[0] * u0 / speed / model.iyy, rel=3e-3)
+    assert change[2, 4] == pytest.approx(arm * slopes[1] / model.iyy, rel=3e-3)
+    assert np.abs(change[[3, 4]]).max() < 1e-9 * np.abs(fixed).max()
+    # w' through the tail's alpha-dot lift only: a thousandth of u''s change
+    assert np.abs(change[1]).max() < 1e-3 * np.abs(change[0]).max()

@@ -101,20 +101,42 @@ def reduced_6dof(model: FlightModel, heading: float = 0.0):
     return function, to_reduced
 
 
-def linearise(model: FlightModel, trim: Trim, dof: int) -> dict[str, np.ndarray]:
+def linearise(model: FlightModel, trim: Trim, dof: int,
+              thrust_slopes: tuple[float, float] | None = None) -> dict[str, np.ndarray]:
     """State matrices of the longitudinal and lateral (roll) subsystems at a trim.
 
     The model's controls must be those of the trim (``trim_4dof``/``trim_6dof`` leave
-    them so).
+    them so). The thrust is held at the trim's, unless ``thrust_slopes`` gives the total
+    thrust's derivatives at fixed throttle, (dT/dV in N/(m/s), dT/dh in N/m), as an
+    engine has them: then it follows speed and altitude (6-DOF only), shared equally.
     """
     if dof == 4:
         a = jacobian(model.derivatives_4dof, trim.state, _STEPS_4DOF)
         return {"longitudinal": a[np.ix_(LONGITUDINAL_4DOF, LONGITUDINAL_4DOF)],
                 "lateral": a[np.ix_(ROLL_4DOF, ROLL_4DOF)]}
     function, to_reduced = reduced_6dof(model)
-    a = jacobian(function, to_reduced(trim.state), _STEPS_6DOF)
+    y0 = to_reduced(trim.state)
+    if thrust_slopes is not None:
+        function = _with_thrust(model, function, y0, thrust_slopes)
+    a = jacobian(function, y0, _STEPS_6DOF)
+    if thrust_slopes is not None:
+        function(y0)                      # the trim's thrust back
     return {"longitudinal": a[np.ix_(LONGITUDINAL_6DOF, LONGITUDINAL_6DOF)],
             "lateral": a[np.ix_(LATERAL_6DOF, LATERAL_6DOF)]}
+
+
+def _with_thrust(model: FlightModel, function, y0, slopes):
+    """``function`` with the thrust at ``T0 + dT/dV (V - V0) + dT/dh (h - h0)``."""
+    t1, t2 = model.thrust_1, model.thrust_2
+    speed0, altitude0 = math.sqrt(y0[0] ** 2 + y0[1] ** 2 + y0[2] ** 2), y0[9]
+
+    def thrusted(y):
+        change = (slopes[0] * (math.sqrt(y[0] ** 2 + y[1] ** 2 + y[2] ** 2) - speed0)
+                  + slopes[1] * (y[9] - altitude0))
+        model.adjust_controls(thrust_1=t1 + 0.5 * change, thrust_2=t2 + 0.5 * change)
+        return function(y)
+
+    return thrusted
 
 
 def _upper(eigenvalues):
