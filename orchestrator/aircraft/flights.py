@@ -24,6 +24,7 @@ from ..results import read_results
 from ..run import RunResult, simulate
 from ..ssp import load_system
 from ..system import System, SystemDefinitionError
+from . import figures as figures_module
 from .systems import SSP_DIR, started_system, system_path
 
 CATALOGUE = SSP_DIR / "scenarios" / "flights.toml"
@@ -31,8 +32,8 @@ STEP = 0.02
 #: Gauss-Seidel at 20 ms with linearly extrapolated inputs: held inputs make the
 #: airframe-structure loop unstable at this step (README, "Coupling")
 OPTIONS = MasterOptions(algorithm="gauss-seidel", step_size=STEP, extrapolation=1)
-_KEYS = {"description", "stop_time", "scenario", "decimation", "parameters", "start", "loading",
-         "figures"}
+_KEYS = {"title", "description", "stop_time", "scenario", "decimation", "parameters", "start",
+         "loading", "figures"}
 #: what every flight records besides its figures' variables
 RECORDED = ["airframe.altitude", "airframe.true_airspeed", "airframe.north", "airframe.east",
             "airframe.yaw", "airframe.roll", "airframe.pitch", "airframe.q", "airframe.alpha",
@@ -53,7 +54,13 @@ class Flight:
     parameters: dict = field(default_factory=dict)
     start: dict = field(default_factory=dict)
     loading: dict = field(default_factory=dict)
+    #: each a table: title, panels (quantities of :data:`.figures.QUANTITIES`), until, fit
     figures: tuple = ()
+    title: str = ""
+
+    def heading(self, engine: str) -> str:
+        """What every figure's title starts with: the flight and the engine."""
+        return f"{self.title or self.name}, {engine}"
 
 
 def flights(catalogue: Path = CATALOGUE) -> dict[str, Flight]:
@@ -66,11 +73,13 @@ def flights(catalogue: Path = CATALOGUE) -> dict[str, Flight]:
         if unknown:
             raise SystemDefinitionError(f"{catalogue} [{name}]: unknown keys {sorted(unknown)}")
         scenario = entry.get("scenario")
+        drawn = tuple(dict(figure) for figure in entry.get("figures", ()))
+        figures_module.check(drawn, f"{catalogue} [{name}]")
         result[name] = Flight(name, entry["description"], float(entry["stop_time"]),
                               catalogue.parent / scenario if scenario else None,
                               int(entry.get("decimation", 1)), dict(entry.get("parameters", {})),
                               dict(entry.get("start", {})), dict(entry.get("loading", {})),
-                              tuple(tuple(f) for f in entry.get("figures", ())))
+                              drawn, entry.get("title", ""))
     return result
 
 
@@ -120,18 +129,28 @@ def fly(name: str, engine: str = "turbofan", out: Path = Path("flights"), *,
     system = prepared_system(engine, flight, loading, ssp_dir, system)
     setup_time = time.perf_counter() - started
     output = out / f"{name}_{engine}.h5"
-    record = RECORDED + [v for figure in flight.figures for v in figure]
+    record = RECORDED + figures_module.needs(flight.figures)
     run = simulate(system, stop_time=stop_time or flight.stop_time,
                    options=OPTIONS,
                    parameters=flight.parameters, scenario=flight.scenario, output=output,
                    record=sorted(set(record)), decimation=flight.decimation, progress=progress)
-    figures = []
+    result = FlightResult(flight, engine, run, output, [], 0.0, setup_time)
     if run.output:
-        from ..plot import plot_results
-        for index, variables in enumerate(flight.figures, 1):
-            figures += plot_results(output, list(variables), out / f"{name}_{engine}_{index}.png")
-    return FlightResult(flight, engine, run, output, figures, time.perf_counter() - started,
-                        setup_time)
+        result.figures = draw(result, out)
+    result.wall_time = time.perf_counter() - started
+    return result
+
+
+def draw(result: FlightResult, out: Path) -> list[Path]:
+    """The flight's figures and its summary page, as PNG files in ``out``."""
+    flight, engine = result.flight, result.engine
+    r = read_results(result.output)
+    title = flight.heading(engine)
+    paths = [figures_module.write(figures_module.make_figure(r, figure, title),
+                                  out / f"{flight.name}_{engine}_{index}.png")
+             for index, figure in enumerate(flight.figures, 1)]
+    page = figures_module.summary_page(title, summary(result), figures_module.merits(flight.name, r))
+    return paths + [figures_module.write(page, out / f"{flight.name}_{engine}_summary.png")]
 
 
 # ---------------------------------------------------------------------- summaries
@@ -196,6 +215,9 @@ def summary_text(result: FlightResult) -> str:
     if result.run.output:
         for key, value in summary(result).items():
             lines.append(f"  {key:36s} {value:12.6g}")
+        for key, text in figures_module.merits(result.flight.name,
+                                               read_results(result.output)).items():
+            lines.append(f"  {key:36s} {text}")
     for figure in result.figures:
         lines.append(f"  figure: {figure}")
     lines.append(f"  set-up (trimmed start) {result.setup_time:.1f} s, total {result.wall_time:.1f} s")

@@ -319,14 +319,25 @@ def test_the_catalogue_is_read_with_its_defaults_and_refuses_unknown_keys(tmp_pa
                          'decimation = 5\nparameters = {"fcs.x" = 1.0}\n'
                          'start = {"airframe.initial_airspeed" = 150.0}\n'
                          'loading = {"airframe.payload_mass" = 1.0}\n'
-                         'figures = [["airframe.altitude", "airframe.q"]]\n'
+                         'title = "Flight A"\n'
+                         'figures = [{ title = "T", panels = ["altitude", "pitch_rate"], until = 3 }]\n'
                          '[b]\ndescription = "B"\nstop_time = 2.5\n')
     read = flights(catalogue)
     assert read["a"] == Flight("a", "A", 10.0, tmp_path / "s.toml", 5, {"fcs.x": 1.0},
                                {"airframe.initial_airspeed": 150.0},
                                {"airframe.payload_mass": 1.0},
-                               (("airframe.altitude", "airframe.q"),))
-    assert read["b"] == Flight("b", "B", 2.5)
+                               ({"title": "T", "panels": ["altitude", "pitch_rate"], "until": 3},),
+                               "Flight A")
+    assert read["a"].heading("turbojet") == "Flight A, turbojet"
+    assert read["b"] == Flight("b", "B", 2.5) and read["b"].heading("x") == "b, x"
+    # a figure naming no title, no panels, an unknown quantity or fit is refused
+    for figure, message in (('{ panels = ["altitude"] }', "needs a title"),
+                            ('{ title = "T", panels = ["height"] }', r"unknown \['height'\]"),
+                            ('{ title = "T", panels = ["q"], fit = "dutch roll" }', "unknown quantity|unknown"),
+                            ('{ title = "T", panels = ["alpha"], fit = "dutch roll" }', "unknown fit 'dutch roll'")):
+        catalogue.write_text(f'[d]\ndescription = "D"\nstop_time = 1\nfigures = [{figure}]\n')
+        with pytest.raises(SystemDefinitionError, match=message):
+            flights(catalogue)
     assert isinstance(read["a"].stop_time, float)
     catalogue.write_text('[c]\ndescription = "C"\nstop_time = 1\nstop = 2\n')
     with pytest.raises(SystemDefinitionError, match=r"\[c\]: unknown keys \['stop'\]"):
@@ -448,12 +459,11 @@ def test_real_time_factor_of_a_run_without_wall_time_is_infinite(tmp_path):
 
 
 def test_fly_runs_the_flight_with_its_settings_and_draws_its_figures(monkeypatch, tmp_path):
-    import orchestrator.plot
-
     catalogue = tmp_path / "flights.toml"
     catalogue.write_text('[climb]\ndescription = "D"\nstop_time = 30\nscenario = "s.toml"\n'
                          'decimation = 5\nparameters = {"fcs.autothrottle" = false}\n'
-                         'figures = [["airframe.altitude"], ["engine_1.net_thrust", "zz.extra"]]\n')
+                         'figures = [{ title = "A", panels = ["altitude"] },'
+                         ' { title = "B", panels = ["thrust", "beta"] }]\n')
     prepared, simulated, plotted = [], [], []
     monkeypatch.setattr(flights_module, "prepared_system",
                         lambda *args: prepared.append(args) or "the system")
@@ -463,9 +473,9 @@ def test_fly_runs_the_flight_with_its_settings_and_draws_its_figures(monkeypatch
         return RunResult("completed", kwargs["stop_time"], output=kwargs["output"], wall_time=2.0)
 
     monkeypatch.setattr(flights_module, "simulate", simulate)
-    monkeypatch.setattr(orchestrator.plot, "plot_results",
-                        lambda output, variables, png: plotted.append((output, variables, png))
-                        or [png])
+    monkeypatch.setattr(flights_module, "draw",
+                        lambda result, out: plotted.append((result.output, out))
+                        or [out / "f_1.png"])
     out = tmp_path / "new" / "out"                     # parents created too
     result = flights_module.fly("climb", "turbojet", out, loading={"fuel.x": 1.0}, progress=False,
                                 catalogue=catalogue, ssp_dir=tmp_path / "ssp", system="given")
@@ -481,12 +491,10 @@ def test_fly_runs_the_flight_with_its_settings_and_draws_its_figures(monkeypatch
     options = kwargs["options"]
     assert (options.algorithm, options.step_size, options.extrapolation) == ("gauss-seidel", 0.02, 1)
     assert kwargs["record"] == sorted(set(flights_module.RECORDED + ["airframe.altitude",
-                                                                     "engine_1.net_thrust",
-                                                                     "zz.extra"]))
-    assert plotted == [(out / "climb_turbojet.h5", ["airframe.altitude"], out / "climb_turbojet_1.png"),
-                       (out / "climb_turbojet.h5", ["engine_1.net_thrust", "zz.extra"],
-                        out / "climb_turbojet_2.png")]
-    assert result.figures == [out / "climb_turbojet_1.png", out / "climb_turbojet_2.png"]
+                                                                     "engine_*.net_thrust",
+                                                                     "airframe.beta"]))
+    assert plotted == [(out / "climb_turbojet.h5", out)]
+    assert result.figures == [out / "f_1.png"]
     assert (result.flight, result.engine, result.output) == (flight, "turbojet", out / "climb_turbojet.h5")
     assert result.run.time == 30.0 and out.is_dir()
     assert 0.0 <= result.setup_time <= result.wall_time < 60.0   # seconds of this test
