@@ -218,6 +218,39 @@ def test_short_period_and_phugoid_from_the_doublet_agree_with_the_linear_modes(f
     period, damping = period_and_damping(min(pairs, key=abs))
     expected = modes["phugoid"]
     assert period == pytest.approx(expected.period, rel=0.05)
+    # its damping (0.021) is half the fixed-thrust model's (0.040): the engines' thrust
+    # follows speed and altitude at the fixed throttle (fmus/airframe/README.md); with
+    # the turbofan's own slopes in the linear model (0.023) it agrees, the rest being the
+    # elastic wing, the spool lag and the fit
+    trim_thrust = model.thrust
+    slopes = _thrust_slopes(trim_thrust, 11000.0, 230.15)
+    thrusted = by_name(identify_modes(linearise(model, solution, 6, slopes), 6))["phugoid"]
+    assert model.thrust == trim_thrust
+    assert damping == pytest.approx(thrusted.damping_ratio, rel=0.15)
+    assert damping < 0.7 * expected.damping_ratio
+
+
+def _thrust_slopes(thrust: float, altitude: float, speed: float) -> tuple[float, float]:
+    """(dT/dV, dT/dh) of two default turbofans at the throttle that gives ``thrust``,
+    from the engine's own steady states (central differences of 1 m/s and 20 m)."""
+    from scipy.optimize import brentq
+
+    from fmus.common import isa
+    from fmus.engine.dynamics import EngineSystem
+    from fmus.engine.specification import defaults
+    from fmus.engine.turbofan import Turbofan
+
+    engine = EngineSystem(Turbofan(), defaults("turbofan.toml"))
+
+    def pair(h, v, throttle):
+        t, p = isa.temperature_pressure(h)
+        engine.set_inputs(p, t, v / isa.atmosphere(h)[3], throttle, 1.0)
+        engine.trim()
+        return 2.0 * engine.outputs()[0]
+
+    throttle = brentq(lambda x: pair(altitude, speed, x) - thrust, 0.3, 1.0, xtol=1e-9)
+    return ((pair(altitude, speed + 1.0, throttle) - pair(altitude, speed - 1.0, throttle)) / 2.0,
+            (pair(altitude + 20.0, speed, throttle) - pair(altitude - 20.0, speed, throttle)) / 40.0)
 
 
 def test_the_step_climb_reaches_the_new_altitude_within_the_vertical_speed_limit(flown):
@@ -248,9 +281,19 @@ def test_engine_out_keeps_the_heading_within_5_degrees(flown):
 
 
 def test_rate_one_turn_turns_at_3_degrees_per_second(flown):
+    """README: the steady turn rate within 1 % of the command, the roll-out on the
+    commanded heading (360 deg on) within 0.5 deg, passing it by less than 1 deg. The
+    heading target turns at the command and heading hold closes the loop on it, so the
+    steady rate error is the feed-forward's residual (measured -0.09 %); the tolerances
+    leave room for other engines and masses."""
     _, r = flown("turbofan", "rate_one_turn")
     turning = (r.time > 40.0) & (r.time < 120.0)
-    rate = np.gradient(np.unwrap(r["airframe.yaw"]), r.time)[turning]
+    heading = np.unwrap(r["airframe.yaw"])
+    rate = np.polyfit(r.time[turning], heading[turning], 1)[0]
     # 3 deg/s needs 38.7 deg of bank at 150 m/s; the bank limit is 40 deg
-    assert np.mean(rate) == pytest.approx(math.radians(3.0), rel=0.1)
+    assert rate == pytest.approx(math.radians(3.0), rel=0.01)
+    commanded = heading[0] + math.radians(3.0) * 120.0
+    assert abs(heading[-1] - commanded) < math.radians(0.5)
+    assert np.max(heading - commanded) < math.radians(1.0)
+    assert np.max(np.abs(r["airframe.roll"])) < 0.7 + math.radians(1.0)
     assert np.max(np.abs(r["airframe.altitude"] - 3000.0)) < 60.0
