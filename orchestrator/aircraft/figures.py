@@ -163,8 +163,12 @@ def fit_mode(t: np.ndarray, y: np.ndarray, frequencies: tuple[float, ...]) -> Mo
     """The damped oscillation ``a e^(-zeta w t) cos(w sqrt(1-zeta^2) t + phi) + b + c t``
     fitted to a free response by least squares (scipy), started from each of the trial
     ``frequencies`` (rad/s); the best fit, or None if none converges."""
-    from scipy.optimize import curve_fit
+    import warnings
 
+    from scipy.optimize import OptimizeWarning, curve_fit
+
+    if len(t) < 8:                 # nothing to fit (a flight stopped early)
+        return None
     t = np.asarray(t, float) - t[0]
     y = np.asarray(y, float)
     y = y - y.mean()
@@ -176,8 +180,11 @@ def fit_mode(t: np.ndarray, y: np.ndarray, frequencies: tuple[float, ...]) -> Mo
     best = None
     for guess in frequencies:
         try:
-            p, _ = curve_fit(model, t, y / scale, p0=(1.0, 0.3 * guess, guess, 0.0, 0.0, 0.0),
-                             maxfev=4000, xtol=1e-12, ftol=1e-12)
+            with warnings.catch_warnings():     # an exact fit has no covariance: not asked
+                warnings.simplefilter("ignore", OptimizeWarning)
+                p, _ = curve_fit(model, t, y / scale,
+                                 p0=(1.0, 0.3 * guess, guess, 0.0, 0.0, 0.0),
+                                 maxfev=4000, xtol=1e-12, ftol=1e-12)
         except RuntimeError:
             continue
         residual = float(np.sum((model(t, *p) - y / scale) ** 2))
@@ -279,13 +286,16 @@ def _turn(r: Results) -> dict[str, str]:
     # the steady turn: from 15 s after the roll-in to the roll-out
     steady = (r.time >= start + 15.0) & (r.time <= end)
     psi = heading(r)
-    flown = np.degrees(np.polyfit(r.time[steady], np.radians(psi[steady]), 1)[0])
     commanded = math.degrees(command)
     wanted = psi[r.time <= start][-1] + commanded * (end - start)
+    if np.count_nonzero(steady) >= 2:
+        flown = np.degrees(np.polyfit(r.time[steady], np.radians(psi[steady]), 1)[0])
+        steady_rate = f"{flown:.3f} deg/s ({_signed(100.0 * (flown / commanded - 1.0))} %)"
+    else:
+        steady_rate = "none (the turn lasted under 15 s)"
     return {
         "commanded turn rate": f"{commanded:.3f} deg/s",
-        "steady turn rate (fit, roll-in + 15 s to roll-out)":
-            f"{flown:.3f} deg/s ({_signed(100.0 * (flown / commanded - 1.0))} %)",
+        "steady turn rate (fit, roll-in + 15 s to roll-out)": steady_rate,
         "heading change commanded": f"{commanded * (end - start):.1f} deg",
         "heading at the end against it": f"{_signed(psi[-1] - wanted)} deg",
         "largest overshoot past it": f"{np.max((psi[r.time > end] - wanted) * np.sign(command), initial=0.0):.2f} deg",

@@ -190,3 +190,14 @@ def test_draw_writes_every_figure_and_a_summary_page(tmp_path):
     assert page._suptitle.get_text() == "Rate-one turn at 3000 m, turbofan: figures of merit"
     assert "commanded turn rate" in texts and "3.000 deg/s" in texts
     assert "fuel burnt (kg)" in texts and "180" in texts
+
+
+def test_figures_of_merit_of_flights_stopped_early_say_so_instead_of_failing(tmp_path):
+    r, _ = _turn_results(tmp_path / "turn.csv")
+    columns = {name: r[name][:150] for name in r.names}      # 15 s: 5 s of the turn
+    short = _write(tmp_path / "short.csv", columns, r.time[:150])
+    merit = figures.merits("rate_one_turn", short)
+    assert merit["steady turn rate (fit, roll-in + 15 s to roll-out)"] == \
+        "none (the turn lasted under 15 s)"
+    assert figures.merits("doublet", short) == {"short period": "no fit", "phugoid": "no fit"}
+    assert figures.fit_mode(np.arange(5.0), np.ones(5), (1.0,)) is None
