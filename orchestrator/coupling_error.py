@@ -79,8 +79,11 @@ class CouplingError:
     def summary(self) -> dict:
         self.flush()
         rms = np.sqrt(self.sum_sq / max(self.steps, 1))
-        worst = int(np.argmax(self.max_abs)) if len(self.labels) else None
+        # the worst against its own tolerance (errors in N.m and rad do not compare)
+        worst = (int(np.argmax(self.max_abs / self.scale(self.magnitude)))
+                 if len(self.labels) else None)
         return {"steps": self.steps, "max_scaled": self.max_scaled,
+                "atol": self.atol, "rtol": self.rtol,
                 "worst_connection": self.labels[worst] if worst is not None else None,
                 "per_connection": {label: {"max": float(m), "rms": float(r),
                                            "magnitude": float(y)}

@@ -61,13 +61,31 @@ class RunResult:
                          f"step {report['smallest_step']:.4g} .. {report['largest_step']:.4g} s"
                          if report["accepted_steps"] else f"  {report['algorithm']}: no step taken")
             if error["steps"]:
-                lines.append(f"  coupling error estimate: max {error['max_scaled']:.3g} x tolerance"
-                             f" (worst connection {error['worst_connection']})")
+                lines += coupling_error_lines(error)
             for note in report["notes"]:
                 lines.append(f"  note: {note}")
         if self.output:
             lines.append(f"  results: {self.output}")
         return "\n".join(lines)
+
+
+def coupling_error_lines(error: dict) -> list[str]:
+    """The coupling-error estimate in words: what it compares, the worst connection's
+    error against its own size, and the multiple of the tolerance (README, "Error
+    estimate and adaptive steps")."""
+    worst = error["worst_connection"]
+    lines = ["  coupling error estimate (each input as used over a step against its source's "
+             "mean over the step):"]
+    if worst is not None:
+        w = error["per_connection"][worst]
+        share = (f"{100.0 * w['max'] / w['magnitude']:.2g} % of its largest |value| "
+                 f"{w['magnitude']:.3g}, rms {100.0 * w['rms'] / w['magnitude']:.2g} %"
+                 if w["magnitude"] > 0.0 else "its value was 0 throughout")
+        lines.append(f"    worst {worst}: off by up to {w['max']:.3g} ({share})")
+    lines.append(f"    at most {error['max_scaled']:.3g} x the tolerance an adaptive run keeps "
+                 f"(--adaptive: {error['atol']:g} + {error['rtol']:g} x the largest |value|); "
+                 f"a per-step estimate, not a bound on the results' error")
+    return lines
 
 
 class Interrupted(KeyboardInterrupt):

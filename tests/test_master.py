@@ -319,6 +319,17 @@ def test_coupling_error_statistics_by_hand_across_blocks():
     assert empty.summary()["worst_connection"] is None and empty.summary()["steps"] == 1
 
 
+def test_the_worst_connection_is_the_one_worst_against_its_tolerance_not_in_its_unit():
+    """A moment of 1e6 N.m off by 100 N.m (1e-4 of it) and an angle of 1 rad off by
+    0.5 rad: the angle is the worse coupling, though its error is the smaller number."""
+    estimate = CouplingError(["moment", "angle"], atol=1e-3, rtol=0.1, block=4)
+    estimate.start(np.array([1e6, 1.0]))
+    estimate.record(np.array([1e6 + 100.0, 1.5]), np.array([1e6, 1.0]))
+    summary = estimate.summary()
+    assert summary["worst_connection"] == "angle"
+    assert summary["max_scaled"] == pytest.approx(0.5 / (1e-3 + 0.1), rel=1e-12)
+
+
 def test_an_adaptive_run_resumed_from_a_checkpoint_continues_bit_identically(built, tmp_path):
     """The coupling error's running magnitude is part of the checkpoint: it sets the steps."""
     from orchestrator import checkpoint

@@ -212,3 +212,22 @@ print(result.status, result.reason)
     assert done.stdout.startswith("failed") and "status fatal" in done.stdout, done.stdout
     assert "until this process exits" in done.stderr, done.stderr
     assert list(scratch.iterdir()) == []
+
+
+def test_the_coupling_error_line_says_what_it_compares_and_how_large_the_worst_error_is():
+    from orchestrator.run import coupling_error_lines
+
+    error = {"steps": 10, "max_scaled": 178.3, "atol": 1e-6, "rtol": 1e-3,
+             "worst_connection": "airframe.my -> structure.my",
+             "per_connection": {"airframe.my -> structure.my":
+                                {"max": 5259.2, "rms": 558.3, "magnitude": 480769.3}}}
+    lines = coupling_error_lines(error)
+    assert lines == [
+        "  coupling error estimate (each input as used over a step against its source's mean "
+        "over the step):",
+        "    worst airframe.my -> structure.my: off by up to 5.26e+03 (1.1 % of its largest "
+        "|value| 4.81e+05, rms 0.12 %)",
+        "    at most 178 x the tolerance an adaptive run keeps (--adaptive: 1e-06 + 0.001 x the "
+        "largest |value|); a per-step estimate, not a bound on the results' error"]
+    error["per_connection"]["airframe.my -> structure.my"]["magnitude"] = 0.0
+    assert "its value was 0 throughout" in coupling_error_lines(error)[1]
