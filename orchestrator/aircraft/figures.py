@@ -69,10 +69,13 @@ def turn_rate(r: Results) -> np.ndarray:
 
 
 def _vertical_speed_limit(r: Results) -> list[tuple[str, float]]:
-    if "fcs.vertical_speed_limit" not in r:
+    """The autopilot's limit, from the parameters the results file records."""
+    limit = r.metadata.get("parameters", {}).get("fcs.vertical_speed_limit")
+    if limit is None:
         return []
-    limit = float(r["fcs.vertical_speed_limit"][0])
-    return [("limit", limit), ("", -limit)]
+    # the climb's limit, and the descent's where the flight descends by a tenth of it
+    vs = vertical_speed(r)
+    return [("limit", float(limit))] + ([("", -float(limit))] if vs.min() < -0.1 * limit else [])
 
 
 def _each(field: str, scale: float = 1.0) -> Callable:

@@ -22,8 +22,9 @@ NAMES = ["airframe.altitude", "airframe.true_airspeed", "airframe.flight_path_an
          "fcs.elevator", "structure.wing_tip_deflection_stbd"]
 
 
-def _write(path, columns: dict[str, np.ndarray], t: np.ndarray):
-    writer = open_writer(path, list(columns), [None] * len(columns))
+def _write(path, columns: dict[str, np.ndarray], t: np.ndarray, parameters=None):
+    writer = open_writer(path, list(columns), [None] * len(columns),
+                         metadata={"parameters": parameters or {}})
     for k, time in enumerate(t):
         writer.write(float(time), [float(c[k]) for c in columns.values()])
     writer.close()
@@ -90,14 +91,19 @@ def test_vertical_speed_is_drawn_against_its_limit_in_feet_per_minute(tmp_path):
     t = np.arange(0.0, 60.0, 0.5)
     gamma = np.radians(1.2) * np.sin(0.1 * t)
     columns = {"airframe.true_airspeed": np.full(t.size, 230.0),
-               "airframe.flight_path_angle": gamma, "fcs.vertical_speed_limit": np.full(t.size, 5.08)}
-    r = _write(tmp_path / "climb.csv", columns, t)
+               "airframe.flight_path_angle": gamma}
+    r = _write(tmp_path / "climb.csv", columns, t, {"fcs.vertical_speed_limit": 5.08})
     fig = figures.make_figure(r, {"title": "climb", "panels": ["vertical_speed"]}, "Step climb, turbojet")
     axis = fig.axes[0]
     assert axis.get_ylabel() == "vertical speed [m/s]"
-    curve, limit, low = axis.lines
+    curve, limit, low = axis.lines         # it climbs and descends: both limits
     assert curve.get_ydata() == pytest.approx(230.0 * np.sin(gamma))
     assert limit.get_label() == "limit" and limit.get_ydata()[0] == 5.08 and low.get_ydata()[0] == -5.08
+    climb = _write(tmp_path / "up.csv", {"airframe.true_airspeed": np.full(t.size, 230.0),
+                                         "airframe.flight_path_angle": np.abs(gamma)}, t,
+                   {"fcs.vertical_speed_limit": 5.08})
+    panel = figures.make_figure(climb, {"title": "c", "panels": ["vertical_speed"]}, "S").axes[0]
+    assert [line.get_ydata()[0] for line in panel.lines[1:]] == [5.08]   # a climb: its limit
     assert [a.get_ylabel() for a in axis.child_axes] == ["[ft/min]"]
 
 
@@ -155,9 +161,9 @@ def test_the_climbs_figures_of_merit(tmp_path):
     h = 11000.0 + np.interp(t, [0.0, 10.0, 130.0, 140.0, 160.0], [0.0, 0.0, 609.6 + 8.0, 609.6 + 3.0, 609.6])
     columns = {"airframe.altitude": h, "airframe.true_airspeed": 230.0 + np.sin(t),
                "airframe.flight_path_angle": np.zeros(t.size),
-               "fcs.target_altitude_offset": np.where(t >= 10.0, 609.6, 0.0),
-               "fcs.vertical_speed_limit": np.full(t.size, 5.08)}
-    merit = figures.merits("step_climb", _write(tmp_path / "c.csv", columns, t))
+               "fcs.target_altitude_offset": np.where(t >= 10.0, 609.6, 0.0)}
+    merit = figures.merits("step_climb", _write(tmp_path / "c.csv", columns, t,
+                                                {"fcs.vertical_speed_limit": 5.08}))
     assert merit["altitude step"] == "609.6 m (2000 ft)"
     # within 5 m from 136 s on (8 m at 130 s, 3 m at 140 s: 5 m at 136 s, a sample)
     assert merit["captured (within 5 m) at"] == "136.0 s"
