@@ -28,6 +28,10 @@ FEET_PER_MINUTE = FOOT / 60.0      # m/s
 DPI = 100
 WIDTH = 9.0                        # inches
 PANEL_HEIGHT = 2.2                 # inches
+#: the smallest span of an axis per unit, so a quantity that barely moves (a heading
+#: held to 1e-14 deg) is drawn as the flat line it is, not as its rounding noise
+LEAST_SPAN = {"deg": 0.1, "deg/s": 0.1, "m": 0.1, "m/s": 0.01, "kN": 0.1, "mm": 0.01,
+              "kg": 0.1, "kg/s": 1e-3, "g": 0.01, "1": 1e-3}
 
 
 @dataclass(frozen=True)
@@ -392,6 +396,11 @@ def make_figure(r: Results, figure: dict, title: str):
             axis.axhline(value, color="tab:red", linestyle="--", linewidth=1.0,
                          label=legend or None)
         axis.set_ylabel(f"{quantity.label} [{quantity.unit}]")
+        low, high = axis.get_ylim()
+        span = LEAST_SPAN.get(quantity.unit, 0.0)
+        if high - low < span:
+            middle = 0.5 * (low + high)
+            axis.set_ylim(middle - 0.5 * span, middle + 0.5 * span)
         _plain(axis.yaxis)
         if quantity.second:
             unit, factor = quantity.second

@@ -207,3 +207,12 @@ def test_figures_of_merit_of_flights_stopped_early_say_so_instead_of_failing(tmp
         "none (the turn lasted under 15 s)"
     assert figures.merits("doublet", short) == {"short period": "no fit", "phugoid": "no fit"}
     assert figures.fit_mode(np.arange(5.0), np.ones(5), (1.0,)) is None
+
+
+def test_a_quantity_that_barely_moves_is_drawn_flat_on_a_readable_axis(tmp_path):
+    """A heading held to 1e-14 rad: the axis spans 0.1 deg, not the rounding noise."""
+    t = np.arange(0.0, 10.0, 0.5)
+    r = _write(tmp_path / "held.csv", {"airframe.yaw": 1e-14 * t}, t)
+    axis = figures.make_figure(r, {"title": "h", "panels": ["heading_change"]}, "C").axes[0]
+    low, high = axis.get_ylim()
+    assert high - low == pytest.approx(0.1) and low < 0.0 < high
