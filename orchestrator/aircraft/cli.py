@@ -1,9 +1,10 @@
 """``aerofmu fly [FLIGHT] [--engine turbofan|turbojet]``: the whole-aircraft flights.
 
 Runs a flight of ``ssp/scenarios/flights.toml`` on ``ssp/generic_transport_<engine>.ssp``
-with this master (Gauss-Seidel, 20 ms), writes its results (HDF5) and PNG figures to
-``--out`` and prints a summary (distance, fuel burnt, CG travel, real-time factor and
-the flight's own figures). ``--list`` lists the flights.
+with this master (Gauss-Seidel, 20 ms), writes its results (HDF5), its PNG figures and a
+summary page to ``--out`` and prints a summary (distance along the track, fuel burnt, CG
+travel, each engine's TSFC, real-time factor and the flight's figures of merit).
+``--list`` lists the flights.
 """
 
 from __future__ import annotations
