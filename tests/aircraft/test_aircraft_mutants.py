@@ -450,6 +450,19 @@ def test_tsfc_of_an_engine_without_thrust_is_not_a_number():
     assert math.isnan(flights_module.mean_tsfc(t, np.ones(3), np.zeros(3)))
     assert flights_module.mean_tsfc(t, np.array([1.0, 2.0, 3.0]), np.array([1e5, 1e5, 1e5])) \
         == pytest.approx(2e-5)
+    # uneven samples (a decimated run's last row): fuel 1.5 + 2.5 x 2 = 6.5 kg over an
+    # impulse of 1e5 + 1.5e5 x 2 = 4e5 N.s
+    assert flights_module.mean_tsfc(np.array([0.0, 1.0, 3.0]), np.array([1.0, 2.0, 3.0]),
+                                    np.array([1e5, 1e5, 2e5])) == pytest.approx(6.5 / 4e5)
+    # an impulse of 0.2 N.s is an impulse: no threshold but zero
+    assert flights_module.mean_tsfc(t, np.full(3, 1e-6), np.full(3, 0.1)) == pytest.approx(1e-5)
+
+
+def test_engines_are_listed_in_their_numbers_order():
+    class Named:
+        names = ["engine_10.net_thrust", "engine_2.net_thrust", "engine_2.fuel_flow",
+                 "engine_1.net_thrust", "engines.net_thrust", "engine_3.tsfc"]
+    assert flights_module.engines(Named()) == ["engine_1", "engine_2", "engine_10"]
 
 
 def test_real_time_factor_of_a_run_without_wall_time_is_infinite(tmp_path):
@@ -523,3 +536,13 @@ def test_summary_text_lists_the_run_and_every_summary_figure(tmp_path):
     assert text[-1] == "  set-up (trimmed start) 1.0 s, total 5.0 s"
     result.run.output = None
     assert not any("distance" in line for line in flights_module.summary_text(result).splitlines())
+
+
+def test_summary_text_adds_the_flights_figures_of_merit(tmp_path):
+    result = _flight_result(tmp_path / "f.csv")
+    result.flight = Flight("cruise", "", 100.0)
+    text = flights_module.summary_text(result).splitlines()
+    # the cruise's: altitude from 11 000 m to 7 m above, the fuel's 50 kg, CG +2 mm
+    assert f"  {'largest altitude deviation':36s} 7.00 m (23.0 ft)" in text
+    assert f"  {'fuel burnt':36s} 50.0 kg" in text
+    assert f"  {'CG travel':36s} +2.00 mm" in text
