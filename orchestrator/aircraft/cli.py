@@ -1,9 +1,10 @@
 """``aerofmu fly [FLIGHT] [--engine turbofan|turbojet]``: the whole-aircraft flights.
 
 Runs a flight of ``ssp/scenarios/flights.toml`` on ``ssp/generic_transport_<engine>.ssp``
-with this master (Gauss-Seidel, 20 ms), writes its results (HDF5) and PNG figures to
-``--out`` and prints a summary (distance, fuel burnt, CG travel, real-time factor and
-the flight's own figures). ``--list`` lists the flights.
+with this master (Gauss-Seidel, 20 ms), writes its results (HDF5), its PNG figures and a
+summary page to ``--out`` and prints a summary (distance along the track, fuel burnt, CG
+travel, each engine's TSFC, real-time factor and the flight's figures of merit).
+``--list`` lists the flights.
 """
 
 from __future__ import annotations
@@ -17,9 +18,11 @@ from fmus.arguments import real
 
 
 def register(commands, debug_flag) -> None:
+    from ..cli import help_text
+
     fly = commands.add_parser("fly", help="fly the whole aircraft: cruise, step climb, doublet, "
                               "throttle step, engine out, rate-one turn",
-                              description=__doc__,
+                              description=help_text(__doc__),
                               formatter_class=argparse.RawDescriptionHelpFormatter)
     fly.add_argument("flight", nargs="?", default="cruise", help="the flight (default: cruise)")
     fly.add_argument("--engine", choices=("turbofan", "turbojet"), default="turbofan")

@@ -11,6 +11,7 @@ the cruise start), the trimmed start is recomputed for them before the run
 from __future__ import annotations
 
 import math
+import re
 import time
 import tomllib
 from dataclasses import dataclass, field
@@ -23,6 +24,7 @@ from ..results import read_results
 from ..run import RunResult, simulate
 from ..ssp import load_system
 from ..system import System, SystemDefinitionError
+from . import figures as figures_module
 from .systems import SSP_DIR, started_system, system_path
 
 CATALOGUE = SSP_DIR / "scenarios" / "flights.toml"
@@ -30,8 +32,8 @@ STEP = 0.02
 #: Gauss-Seidel at 20 ms with linearly extrapolated inputs: held inputs make the
 #: airframe-structure loop unstable at this step (README, "Coupling")
 OPTIONS = MasterOptions(algorithm="gauss-seidel", step_size=STEP, extrapolation=1)
-_KEYS = {"description", "stop_time", "scenario", "decimation", "parameters", "start", "loading",
-         "figures"}
+_KEYS = {"title", "description", "stop_time", "scenario", "decimation", "parameters", "start",
+         "loading", "figures"}
 #: what every flight records besides its figures' variables
 RECORDED = ["airframe.altitude", "airframe.true_airspeed", "airframe.north", "airframe.east",
             "airframe.yaw", "airframe.roll", "airframe.pitch", "airframe.q", "airframe.alpha",
@@ -52,7 +54,13 @@ class Flight:
     parameters: dict = field(default_factory=dict)
     start: dict = field(default_factory=dict)
     loading: dict = field(default_factory=dict)
+    #: each a table: title, panels (quantities of :data:`.figures.QUANTITIES`), until, fit
     figures: tuple = ()
+    title: str = ""
+
+    def heading(self, engine: str) -> str:
+        """What every figure's title starts with: the flight and the engine."""
+        return f"{self.title or self.name}, {engine}"
 
 
 def flights(catalogue: Path = CATALOGUE) -> dict[str, Flight]:
@@ -65,11 +73,13 @@ def flights(catalogue: Path = CATALOGUE) -> dict[str, Flight]:
         if unknown:
             raise SystemDefinitionError(f"{catalogue} [{name}]: unknown keys {sorted(unknown)}")
         scenario = entry.get("scenario")
+        drawn = tuple(dict(figure) for figure in entry.get("figures", ()))
+        figures_module.check(drawn, f"{catalogue} [{name}]")
         result[name] = Flight(name, entry["description"], float(entry["stop_time"]),
                               catalogue.parent / scenario if scenario else None,
                               int(entry.get("decimation", 1)), dict(entry.get("parameters", {})),
                               dict(entry.get("start", {})), dict(entry.get("loading", {})),
-                              tuple(tuple(f) for f in entry.get("figures", ())))
+                              drawn, entry.get("title", ""))
     return result
 
 
@@ -119,21 +129,50 @@ def fly(name: str, engine: str = "turbofan", out: Path = Path("flights"), *,
     system = prepared_system(engine, flight, loading, ssp_dir, system)
     setup_time = time.perf_counter() - started
     output = out / f"{name}_{engine}.h5"
-    record = RECORDED + [v for figure in flight.figures for v in figure]
+    record = RECORDED + figures_module.needs(flight.figures)
     run = simulate(system, stop_time=flight.stop_time if stop_time is None else stop_time,
                    options=OPTIONS,
                    parameters=flight.parameters, scenario=flight.scenario, output=output,
                    record=sorted(set(record)), decimation=flight.decimation, progress=progress)
-    figures = []
+    result = FlightResult(flight, engine, run, output, [], 0.0, setup_time)
     if run.output:
-        from ..plot import plot_results
-        for index, variables in enumerate(flight.figures, 1):
-            figures += plot_results(output, list(variables), out / f"{name}_{engine}_{index}.png")
-    return FlightResult(flight, engine, run, output, figures, time.perf_counter() - started,
-                        setup_time)
+        result.figures = draw(result, out)
+    result.wall_time = time.perf_counter() - started
+    return result
+
+
+def draw(result: FlightResult, out: Path) -> list[Path]:
+    """The flight's figures and its summary page, as PNG files in ``out``."""
+    flight, engine = result.flight, result.engine
+    r = read_results(result.output)
+    title = flight.heading(engine)
+    paths = [figures_module.write(figures_module.make_figure(r, figure, title),
+                                  out / f"{flight.name}_{engine}_{index}.png")
+             for index, figure in enumerate(flight.figures, 1)]
+    page = figures_module.summary_page(title, summary(result), figures_module.merits(flight.name, r))
+    return paths + [figures_module.write(page, out / f"{flight.name}_{engine}_summary.png")]
 
 
 # ---------------------------------------------------------------------- summaries
+def engines(results) -> list[str]:
+    """The engine components of a results file (``engine_1``, ``engine_2``, ...)."""
+    return sorted({name.split(".")[0] for name in results.names
+                   if re.fullmatch(r"engine_\d+\.net_thrust", name)},
+                  key=lambda name: int(name.split("_")[1]))
+
+
+def track_length(north: np.ndarray, east: np.ndarray) -> float:
+    """The length of the recorded ground track: the sum of its chords (m)."""
+    return float(np.sum(np.hypot(np.diff(north), np.diff(east))))
+
+
+def mean_tsfc(t: np.ndarray, fuel_flow: np.ndarray, thrust: np.ndarray) -> float:
+    """Fuel burnt over thrust impulse (kg/(N.s)): the TSFC the range equation 4.101 needs,
+    each instant weighted by its thrust; NaN if the engine gave no thrust."""
+    impulse = np.trapezoid(thrust, t)
+    return float(np.trapezoid(fuel_flow, t) / impulse) if impulse > 0.0 else math.nan
+
+
 def summary(result: FlightResult) -> dict[str, float]:
     """The figures that matter for every flight, from its results file."""
     r = read_results(result.output)
@@ -143,7 +182,10 @@ def summary(result: FlightResult) -> dict[str, float]:
     values = {
         "simulated time (s)": float(t[-1]),
         "real-time factor": result.real_time_factor,
-        "distance (km)": float(np.hypot(north[-1] - north[0], east[-1] - east[0]) / 1000.0),
+        # no wind in the Airframe: the ground track is the track through the air
+        "distance along the track (km)": track_length(north, east) / 1000.0,
+        "straight line start to end (km)": float(np.hypot(north[-1] - north[0],
+                                                          east[-1] - east[0]) / 1000.0),
         "fuel burnt (kg)": float(fuel[0] - fuel[-1]),
         "CG travel x (mm)": float((r["airframe.cg_x"][-1] - r["airframe.cg_x"][0]) * 1000.0),
         "altitude change (m)": float(r["airframe.altitude"][-1] - r["airframe.altitude"][0]),
@@ -153,9 +195,17 @@ def summary(result: FlightResult) -> dict[str, float]:
                                        - r["airframe.true_airspeed"][0]),
         "largest heading deviation (deg)": float(np.degrees(np.max(np.abs(np.unwrap(
             r["airframe.yaw"]) - r["airframe.yaw"][0])))),
-        "mean TSFC (kg/(N.s))": float(np.mean(r["engine_1.tsfc"])),
-        "wing tip deflection at the end (m)": float(r["structure.wing_tip_deflection_stbd"][-1]),
     }
+    units = engines(r)
+    for unit in units:
+        values[f"TSFC {unit.replace('_', ' ')} (kg/(N.s))"] = mean_tsfc(
+            t, r[f"{unit}.fuel_flow"], r[f"{unit}.net_thrust"])
+    if len(units) > 1:
+        values["TSFC all engines (kg/(N.s))"] = mean_tsfc(
+            t, sum(r[f"{unit}.fuel_flow"] for unit in units),
+            sum(r[f"{unit}.net_thrust"] for unit in units))
+    values["wing tip deflection at the end (m)"] = float(
+        r["structure.wing_tip_deflection_stbd"][-1])
     return values
 
 
@@ -165,6 +215,9 @@ def summary_text(result: FlightResult) -> str:
     if result.run.output:
         for key, value in summary(result).items():
             lines.append(f"  {key:36s} {value:12.6g}")
+        for key, text in figures_module.merits(result.flight.name,
+                                               read_results(result.output)).items():
+            lines.append(f"  {key:36s} {text}")
     for figure in result.figures:
         lines.append(f"  figure: {figure}")
     lines.append(f"  set-up (trimmed start) {result.setup_time:.1f} s, total {result.wall_time:.1f} s")
