@@ -64,6 +64,9 @@ def _master_state(master: Master) -> dict:
         "error": {"max_abs": e.max_abs.copy(), "sum_sq": e.sum_sq.copy(),
                   "max_scaled": e.max_scaled, "steps": e.steps, "magnitude": e.magnitude.copy()},
         "sampled": list(master.sampled.values),    # Integer, Boolean, String signals
+        # step_multiple components: macro steps into their step, their outputs at its ends
+        "windows": {name: [c._phase, *(list(map(float, end)) for end in c._window)]
+                    for name, c in master.components.items() if c._window is not None},
     }
 
 
@@ -231,6 +234,12 @@ def restore(master: Master, checkpoint: Checkpoint | str | Path) -> dict:
     master.error.start(master._gather_all(master.Y))
     for c in master.components.values():  # the FMUs' inputs as the master had set them
         c.set_inputs(master.time)
+    for name, (phase, start, end) in state.get("windows", {}).items():
+        c = master.components[name]
+        if c.step_multiple == 1:
+            raise CheckpointError(f"{path}: component {name} stepped at a multiple of the macro "
+                                  "step in the checkpoint; run with the same rates")
+        c._phase, c._window = phase, (np.array(start), np.array(end))
     if "sampled" in state:                # written since Integer/Boolean/String signals were coupled
         if len(state["sampled"]) != len(master.sampled.values):
             raise CheckpointError(f"{path}: the system's Integer/Boolean/String signals differ "

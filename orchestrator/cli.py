@@ -141,7 +141,7 @@ def _run(args) -> int:
             raise UsageError("--newton needs --algorithm iterative")
         options = MasterOptions(
             **settings, step_size=args.step,
-            adaptive=args.adaptive, rtol=args.rtol, atol=args.atol,
+            adaptive=args.adaptive, rtol=args.rtol, atol=args.atol, multirate=args.multirate,
             newton=args.newton, relaxation=args.relaxation, max_iterations=args.max_iterations)
         result = simulate(
             system, stop_time=args.stop_time, options=options, parameters=parameters,
@@ -196,6 +196,9 @@ def _add_run(commands) -> None:
     run.add_argument("--algorithm", choices=ALGORITHMS,
                      help="coupling scheme (default: the system's own setting, else gauss-seidel)")
     run.add_argument("--adaptive", action="store_true", help="adaptive macro step (needs FMU states)")
+    run.add_argument("--single-rate", dest="multirate", action="store_false",
+                     help="every component at the macro step, ignoring the system's step_multiple "
+                          "rates (the SSD's osp:StepSizeHint longer than the macro step)")
     run.add_argument("--rtol", type=_real(positive=True), default=1e-3,
                      help="relative coupling-error tolerance")
     run.add_argument("--atol", type=_real(positive=True), default=1e-6,

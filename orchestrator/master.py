@@ -21,7 +21,13 @@ two communication points to the middle of each (sub-)step (``extrapolation=1``; 
 Gauss-Seidel sources that already stepped, interpolated; an extrapolated value is kept
 within the input's declared [min, max], so a source that steps to a bound, such as a
 fuel supply falling to 0, does not overshoot it). A component with
-``step_divisor = d`` takes d sub-steps per macro step (multirate).
+``step_divisor = d`` takes d sub-steps per macro step (multirate). A component with
+``step_multiple = m`` (Jacobi and Gauss-Seidel at a fixed step) steps once every m macro
+steps, a step of m H taken at the first of them with its inputs at the middle of that
+step (extrapolated, or held), so it runs ahead of the others; the master hands on its
+outputs in between as the straight line from its values at the start of its step to
+those at the end (exact at both ends); outputs of it that follow its inputs are those of
+its own step, not settled at each macro step. ``MasterOptions(multirate=False)`` steps every component at the macro step.
 
 The coupling error of a step is estimated per connection as the difference between the
 input value a component used and the trapezoidal mean of its source over the step,
@@ -93,6 +99,7 @@ class MasterOptions:
     relaxation: float = 1.0                # fixed-point relaxation factor
     newton: bool = False                   # iterative coupling by Newton's method
     iteration_tolerance: float = 1e-9      # relative (plus the same absolute) change
+    multirate: bool = True                 # False: every step_multiple taken as 1
 
     def check(self) -> None:
         problems = []
@@ -152,6 +159,7 @@ class Master:
             for spec in system.components.values():
                 instance = FmuInstance(spec.source, spec.name)
                 self.components[spec.name] = LiveComponent(spec.name, instance, spec.step_divisor)
+                self.components[spec.name].step_multiple = spec.step_multiple if self.options.multirate else 1
             self._bind()
         except Exception:
             self.close()
@@ -249,6 +257,7 @@ class Master:
                        else list(self.components))]
         self._settle_order = self._feedthrough_order(feedthrough)
         self._single_rate = all(c.step_divisor == 1 for c in components)
+        self._check_multiples(components)
         #: per component in stepping order: whether one stepping after it reads its outputs
         #: (only then does a Gauss-Seidel step need its interpolated values)
         self._read_later = {}
@@ -264,6 +273,25 @@ class Master:
                     f" need fmi2GetFMUstate/SetFMUstate, which {', '.join(unable)} cannot do")
         if self.loops:
             self.statistics.notes.append("algebraic loops: " + "; ".join(", ".join(loop) for loop in self.loops))
+
+    def _check_multiples(self, components) -> None:
+        """Components that step every m-th macro step (``step_multiple``): where they can."""
+        slow = [c for c in components if c.step_multiple > 1]
+        for c in components:
+            c._phase, c._window = 0, None   # macro steps into its step; its outputs at both ends
+        if not slow:
+            return
+        o = self.options
+        if o.algorithm == "iterative" or o.adaptive:
+            raise SystemDefinitionError(
+                f"{', '.join(c.name for c in slow)}: a step_multiple needs a fixed macro step and "
+                f"the jacobi or gauss-seidel algorithm (not {'adaptive steps' if o.adaptive else 'iterative'}"
+                " coupling); choose one rate (multirate off)")
+        if not self._single_rate:
+            raise SystemDefinitionError("a system cannot have both step_divisor and step_multiple "
+                                        "components; give the fast ones the macro step")
+        # its outputs that follow its inputs are those of its own step: not settled between
+        self._settle_order = [c for c in self._settle_order if c.step_multiple == 1]
 
     def _feedthrough_order(self, feedthrough) -> list[LiveComponent]:
         """Components with outputs that depend directly on connected inputs, sources first.
@@ -491,6 +519,9 @@ class Master:
             if self.options.extrapolation == 0:
                 Y = self.Y_start if jacobi else self.Y
                 for c in self.order:
+                    if c.step_multiple > 1:
+                        self._advance_multiple(c, t, H, Y)
+                        continue
                     self._gather(c, Y)
                     c.advance(t, H)
             else:
@@ -533,6 +564,14 @@ class Master:
             values = Y0.copy()
         weight = (tau - t) / H
         for c in self.order:
+            if c.step_multiple > 1:
+                # its inputs at the middle of its own step: the same lines, m times as far
+                self._advance_multiple(c, t, H, Y0 + c.step_multiple * (values - Y0))
+                if not jacobi and self._read_later[c.name]:
+                    s = c.outputs
+                    start = Y0[s]
+                    values[s] = start + weight * (Y[s] - start)
+                continue
             self._gather(c, values)
             bounds = c._bounds
             if bounds is not None:   # extrapolated past a bound: np.clip's result, fewer calls
@@ -546,6 +585,32 @@ class Master:
                 s = c.outputs
                 start = Y0[s]
                 values[s] = start + weight * (Y[s] - start)
+
+    def _advance_multiple(self, c: LiveComponent, t: float, H: float, sources: np.ndarray) -> None:
+        """A ``step_multiple`` m component in the macro step [t, t + H]: at the first of its
+        m macro steps it steps m H from ``sources`` (the output vector at the middle of its
+        step); every macro step its outputs in Y become the line between its values at the
+        start and the end of its step, at t + H."""
+        m, s = c.step_multiple, c.outputs
+        if c._phase == 0:
+            self._gather(c, sources)
+            bounds = c._bounds
+            if bounds is not None and self.options.extrapolation:
+                inputs = c._coupled_inputs
+                np.maximum(inputs, bounds[0], out=inputs)
+                np.minimum(inputs, bounds[1], out=inputs)
+            start = self.Y_start[s].copy()
+            c.set_inputs(t)
+            c.do_step(t, m * H)
+            c.read_outputs(t + m * H)
+            c._window = (start, self.Y[s].copy())
+        c._phase += 1
+        start, end = c._window
+        if c._phase == m:
+            self.Y[s] = end
+            c._phase = 0
+        else:
+            self.Y[s] = start + (c._phase / m) * (end - start)
 
     def _advance_iterative(self, H: float) -> None:
         """Repeat the step with rollback until the end-of-step inputs match their sources."""

@@ -41,6 +41,7 @@ class Component:
     connectors: dict[str, Connector] = field(default_factory=dict)
     parameters: dict[str, float | int | bool | str] = field(default_factory=dict)
     step_divisor: int = 1       # the component steps at macro step / step_divisor
+    step_multiple: int = 1      # or at macro step * step_multiple (orchestrator/master.py)
 
 
 @dataclass(frozen=True)

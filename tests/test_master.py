@@ -22,9 +22,10 @@ K1 = KC = 10.0
 T_END = 2.0
 
 
-def two_mass(built, divisor=1) -> System:
+def two_mass(built, divisor=1, multiple=1) -> System:
     system = System("two_mass")
-    system.components["m1"] = Component("m1", built("Oscillator"), parameters={"stiffness": K1, "x0": 1.0})
+    system.components["m1"] = Component("m1", built("Oscillator"), parameters={"stiffness": K1, "x0": 1.0},
+                                        step_multiple=multiple)
     system.components["m2"] = Component("m2", built("BaseExcitedMass"), parameters={"stiffness": KC},
                                         step_divisor=divisor)
     system.connections = [Connection("m1", "x", "m2", "base_x"), Connection("m1", "v", "m2", "base_v"),
@@ -38,8 +39,8 @@ def exact(t: float) -> np.ndarray:
     return scipy.linalg.expm(a * t) @ np.array([1.0, 0.0, 0.0, 0.0])
 
 
-def run_error(built, step, divisor=1, **options) -> tuple[float, dict]:
-    master = Master(two_mass(built, divisor), MasterOptions(step_size=step, **options))
+def run_error(built, step, divisor=1, multiple=1, **options) -> tuple[float, dict]:
+    master = Master(two_mass(built, divisor, multiple), MasterOptions(step_size=step, **options))
     try:
         master.initialize()
         while T_END - master.time > 1e-9:
@@ -214,6 +215,87 @@ def test_multirate_component_takes_substeps_with_held_or_extrapolated_inputs(bui
     assert [reported[label]["max"] for label in labels] == pytest.approx(worst, rel=1e-12)
 
 
+@pytest.mark.parametrize("extrapolation", [0, 1])
+def test_a_step_multiple_component_steps_every_m_macro_steps_and_hands_on_its_line(built, extrapolation):
+    """m1 (step_multiple 3) drives m2's base, Gauss-Seidel. Replayed by hand, bit for bit:
+    m1 steps 3 H at every third macro step; in each macro step m2 is handed the straight
+    line between m1's values at the ends of m1's step, at the step's end (held) or middle
+    (extrapolated: the interpolation between the values at both ends of the macro step)."""
+    from helpers import new_instance
+
+    system = two_mass(built, multiple=3)
+    system.connections = system.connections[:2]  # no force back: m1 is a free oscillator
+    H, steps, m = 0.02, 10, 3
+    master = Master(system, MasterOptions(algorithm="gauss-seidel", step_size=H, extrapolation=extrapolation))
+    master.initialize()
+    seen = []
+    for _ in range(steps):
+        master.step()
+        seen.append(master.value("m1.x"))
+    got = master.value("m2.x")
+    master.close()
+
+    m1, m2 = new_instance(built("Oscillator")), new_instance(built("BaseExcitedMass"))
+    m1.initialize(stiffness=K1, x0=1.0)
+    m2.initialize(stiffness=KC)
+    line_x = []
+    start = np.array(m1.get("x", "v"))
+    for k in range(steps):
+        if k % m == 0:
+            m1.slave.doStep(k * H, m * H)
+            first, last = start, np.array(m1.get("x", "v"))
+        j = k % m + 1
+        end = last if j == m else first + (j / m) * (last - first)
+        base = start + 0.5 * (end - start) if extrapolation else end
+        m2.set(base_x=float(base[0]), base_v=float(base[1]))
+        m2.slave.doStep(k * H, H)
+        line_x.append(end[0])
+        start = end
+    expected = m2.get("x")[0]
+    m1.free()
+    m2.free()
+    assert seen == line_x
+    assert got == expected
+
+
+def test_a_step_multiple_component_keeps_the_coupling_second_order(built):
+    """The full two-mass system with m1 at twice the macro step against the closed form:
+    extrapolated inputs keep the coupling second order (the error falls by four when H
+    halves), and within a small factor of the single-rate run at the same macro step."""
+    options = dict(algorithm="gauss-seidel", extrapolation=1)
+    coarse, _ = run_error(built, 0.02, multiple=2, **options)
+    fine, _ = run_error(built, 0.01, multiple=2, **options)
+    single, _ = run_error(built, 0.01, **options)
+    assert math.log2(coarse / fine) == pytest.approx(2.0, abs=0.3)
+    assert fine < 4 * single
+
+
+def test_multirate_off_steps_every_component_at_the_macro_step(built):
+    """MasterOptions(multirate=False): a step_multiple is ignored, bit for bit the run of
+    the same system without it."""
+    values = []
+    for multiple, multirate in ((4, False), (1, True), (4, True)):
+        master = Master(two_mass(built, multiple=multiple),
+                        MasterOptions(step_size=0.01, extrapolation=1, multirate=multirate))
+        master.initialize()
+        for _ in range(20):
+            master.step()
+        values.append((master.value("m1.x"), master.value("m2.x")))
+        master.close()
+    assert values[0] == values[1]
+    assert values[2] != values[1]
+
+
+@pytest.mark.parametrize("options, message", [
+    (dict(adaptive=True), "a step_multiple needs a fixed macro step"),
+    (dict(algorithm="iterative"), "a step_multiple needs a fixed macro step"),
+])
+def test_a_step_multiple_is_refused_where_the_master_cannot_apply_it(built, options, message):
+    with pytest.raises(SystemDefinitionError, match=message):
+        Master(two_mass(built, multiple=2), MasterOptions(step_size=0.01, **options))
+    Master(two_mass(built, multiple=2), MasterOptions(step_size=0.01, multirate=False, **options)).close()
+
+
 def test_gauss_seidel_order_follows_the_data_flow():
     system = System("chain")
     for name in ("c", "b", "a"):
@@ -347,6 +429,34 @@ def test_an_adaptive_run_resumed_from_a_checkpoint_continues_bit_identically(bui
     assert magnitudes == [(label, c["magnitude"])
                           for label, c in error_resumed["per_connection"].items()]
     assert error_resumed["max_scaled"] == error_whole["max_scaled"]
+
+
+def test_a_run_with_a_step_multiple_resumed_mid_step_continues_bit_identically(built, tmp_path):
+    """A checkpoint taken inside a step_multiple component's step keeps where it is in its
+    step and the values at its ends; a run at one rate cannot resume it."""
+    from orchestrator import checkpoint
+
+    def run(resume_from=None, save_at=None, multirate=True):
+        master = Master(two_mass(built, multiple=3), MasterOptions(step_size=0.01, extrapolation=1,
+                                                                   multirate=multirate))
+        try:
+            master.initialize()
+            if resume_from:
+                checkpoint.restore(master, resume_from)
+            saved = None
+            while 0.3 - master.time > 1e-12:
+                if save_at is not None and saved is None and master.time >= save_at - 1e-12:
+                    saved = checkpoint.save(master, tmp_path / "mid.zip")
+                master.step()
+            return master.value("m1.x"), master.value("m2.x"), saved
+        finally:
+            master.close()
+
+    *whole, saved = run(save_at=0.14)      # 14 macro steps: 2 into m1's 5th step
+    *resumed, _ = run(resume_from=saved)
+    assert resumed == whole
+    with pytest.raises(checkpoint.CheckpointError, match="component m1 stepped at a multiple"):
+        run(resume_from=saved, multirate=False)
 
 
 @pytest.mark.parametrize("listed", [("m1", "m2"), ("m2", "m1")])

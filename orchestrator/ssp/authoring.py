@@ -19,7 +19,7 @@ from .builder import SystemBuilder
 from .fmu_interface import FmuInterface, unit_interface
 
 _TOP_KEYS = {"name", "description", "experiment", "components", "connections"}
-_COMPONENT_KEYS = {"fmu", "unit", "parameters", "step_divisor"}
+_COMPONENT_KEYS = {"fmu", "unit", "parameters", "step_divisor", "step_multiple"}
 _CONNECTION_KEYS = {"from", "to", "factor", "offset", "suppress_unit_conversion"}
 
 
@@ -62,7 +62,8 @@ def load_authoring(path: str | Path, *, fmu_dir: str | Path | None = None) -> Au
             elif "unit" in section:
                 units[name] = _unit_source(section["unit"], path.parent)
                 interface = unit_interface(units[name], fmu)
-            builder.add(name, fmu, step_divisor=section.get("step_divisor", 1), interface=interface,
+            builder.add(name, fmu, step_divisor=section.get("step_divisor", 1),
+                        step_multiple=section.get("step_multiple", 1), interface=interface,
                         **section.get("parameters", {}))
         except SystemDefinitionError as exc:
             raise SystemDefinitionError(f"{context}: {exc}") from None

@@ -34,8 +34,8 @@ class SystemBuilder:
         self._interfaces: dict[str, FmuInterface] = {}
         self._units = UnitResolver()
 
-    def add(self, name: str, fmu: str | Path, *, step_divisor: int = 1, interface: FmuInterface | None = None,
-            **parameters) -> "SystemBuilder":
+    def add(self, name: str, fmu: str | Path, *, step_divisor: int = 1, step_multiple: int = 1,
+            interface: FmuInterface | None = None, **parameters) -> "SystemBuilder":
         """Add an instance ``name`` of the FMU file ``fmu``, with parameter values.
 
         ``interface`` (e.g. from :func:`.fmu_interface.unit_interface`) stands in for the
@@ -47,10 +47,14 @@ class SystemBuilder:
         path = Path(fmu)
         if interface is None and not path.exists():
             raise SystemDefinitionError(f"component {name!r}: FMU file {path} not found")
-        if not isinstance(step_divisor, int) or step_divisor < 1:
-            raise SystemDefinitionError(f"component {name!r}: step_divisor must be a positive integer")
+        for key, value in (("step_divisor", step_divisor), ("step_multiple", step_multiple)):
+            if isinstance(value, bool) or not isinstance(value, int) or value < 1:
+                raise SystemDefinitionError(f"component {name!r}: {key} {value!r} must be a positive integer")
+        if step_divisor > 1 and step_multiple > 1:
+            raise SystemDefinitionError(f"component {name!r}: step_divisor or step_multiple, not both")
         self._interfaces[name] = interface or read_fmu_interface(path)
-        self._system.components[name] = Component(name, path, step_divisor=step_divisor)
+        self._system.components[name] = Component(name, path, step_divisor=step_divisor,
+                                                  step_multiple=step_multiple)
         self.set(name, **parameters)
         return self
 

@@ -23,7 +23,7 @@ from .fmu_interface import read_fmu_interface
 from .names import DEFAULT_SSD
 from .sources import SourceResolver
 from .ssd import SsdDocument, SsdSystem, read_ssd
-from .steps import step_divisors
+from .steps import step_rates
 from .units import UnitResolver
 
 
@@ -79,9 +79,10 @@ def _load(document: SsdDocument, ignore_unknown_parameters: bool) -> System:
     flat = flatten(document.system, interfaces, units)
     apply_bindings(flat, interfaces, units, ignore_unknown=ignore_unknown_parameters)
     hints = {name: component.step_size_hint for name, component in components.items()}
-    step_size, divisors = step_divisors(document.step_size, hints, document.label)
-    for name, divisor in divisors.items():
+    step_size, rates = step_rates(document.step_size, hints, document.label, document.macro_step)
+    for name, (divisor, multiple) in rates.items():
         flat.components[name].step_divisor = divisor
+        flat.components[name].step_multiple = multiple
     return System(name=document.name or document.system.name, components=flat.components,
                   connections=flat.connections,
                   start_time=document.start_time if document.start_time is not None else 0.0,

@@ -107,6 +107,7 @@ class SsdDocument:
     step_size: float | None
     label: str
     master_options: dict = field(default_factory=dict)
+    macro_step: float | None = None   # aerofmu:Master@stepSize: the step hints' reference
 
 
 def read_ssd(path: Path, resolver: SourceResolver, label: str) -> SsdDocument:
@@ -125,7 +126,7 @@ def read_ssd(path: Path, resolver: SourceResolver, label: str) -> SsdDocument:
         raise SystemDefinitionError(f"{where(root)}: no <ssd:System>")
     reader = _Reader(resolver)
     start = stop = step = None
-    master_options = {}
+    master_options, macro = {}, None
     experiment = root.find(qname("ssd:DefaultExperiment"))
     if experiment is not None:
         start = _optional_float(experiment, "startTime")
@@ -135,9 +136,11 @@ def read_ssd(path: Path, resolver: SourceResolver, label: str) -> SsdDocument:
                                         f"startTime={start!r}")
         step = _osp_step_size(experiment)
         master_options = _master_options(experiment)
+        macro = _macro_step(experiment)
     step = step if step is not None else _osp_step_size(system)
     return SsdDocument(root.get("name", ""), root.get("description", ""), reader.system(system),
-                       read_unit_definitions(root, label), start, stop, step, label, master_options)
+                       read_unit_definitions(root, label), start, stop, step, label, master_options,
+                       macro)
 
 
 class _Reader:
@@ -327,6 +330,7 @@ def _master_options(experiment) -> dict:
     for annotation in _osp_annotations(experiment, (AEROFMU_ANNOTATION_TYPE,)):
         for element in annotation.iter(qname("aerofmu:Master")):
             context = where(element)
+            # stepSize: _macro_step
             if element.get("algorithm") is not None:
                 options["algorithm"] = element.get("algorithm")
             text = element.get("extrapolation")
@@ -336,6 +340,16 @@ def _master_options(experiment) -> dict:
                 options["extrapolation"] = int(text)
             check_master_options(options, context)
     return options
+
+
+def _macro_step(experiment) -> float | None:
+    """The macro step aerofmu's annotation names (``aerofmu:Master@stepSize``): the master
+    steps at it, components whose osp:StepSizeHint is longer every so many macro steps."""
+    for annotation in _osp_annotations(experiment, (AEROFMU_ANNOTATION_TYPE,)):
+        for element in annotation.iter(qname("aerofmu:Master")):
+            if element.get("stepSize") is not None:
+                return _optional_float(element, "stepSize", positive=True)
+    return None
 
 
 def _osp_step_size(node) -> float | None:

@@ -169,17 +169,19 @@ class _SsdWriter:
 
     def document(self):
         system = self.system
+        multirate = bool(system.step_size) and any(c.step_multiple > 1 for c in system.components.values())
         root = etree.Element(qname("ssd:SystemStructureDescription"),
                              {"version": "1.0", "name": system.name, "generationTool": GENERATION_TOOL},
                              nsmap={prefix: NAMESPACES[prefix] for prefix in ("ssd", "ssc", "ssv", "osp", "oms")
-                                    + (("aerofmu",) if system.master_options else ())})
+                                    + (("aerofmu",) if system.master_options or multirate else ())})
         if system.description:
             root.set("description", system.description)
         body = _element(root, "ssd:System", {"name": system.name})
         fed = {(c.end_component, c.end_connector) for c in system.connections}
         used = fed | {(c.start_component, c.start_connector) for c in system.connections}
         base_step, hints = osp_steps(system.step_size, {n: c.step_divisor for n, c in
-                                                        system.components.items()}) \
+                                                        system.components.items()},
+                                     {n: c.step_multiple for n, c in system.components.items()}) \
             if system.step_size else (None, {})
         elements = _element(body, "ssd:Elements")
         for name, component in system.components.items():
@@ -204,16 +206,17 @@ class _SsdWriter:
         experiment = _element(root, "ssd:DefaultExperiment", {
             "startTime": xml_number(float(system.start_time)),
             "stopTime": xml_number(float(system.stop_time)) if system.stop_time is not None else None})
-        if base_step is not None or system.master_options:
+        if base_step is not None or system.master_options or multirate:
             annotations = _element(experiment, "ssd:Annotations")
         if base_step is not None:
             annotation = _element(annotations, "ssc:Annotation", {"type": OSP_ANNOTATION_TYPE})
             algorithm = _element(annotation, "osp:Algorithm")
             _element(algorithm, "osp:FixedStepAlgorithm", {"baseStepSize": xml_number(float(base_step))})
-        if system.master_options:
+        if system.master_options or multirate:   # the macro step the hints refer to (steps.py)
             annotation = _element(annotations, "ssc:Annotation", {"type": AEROFMU_ANNOTATION_TYPE})
             _element(annotation, "aerofmu:Master", {key: str(value) for key, value in
-                                                    sorted(system.master_options.items())})
+                                                    sorted(system.master_options.items())}
+                     | ({"stepSize": xml_number(float(system.step_size))} if multirate else {}))
         return root
 
     def _component(self, parent, name, component, fed, used, hint):

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import pytest
 
-from orchestrator.ssp.steps import osp_steps, step_divisors
+from orchestrator.ssp.steps import osp_steps, step_divisors, step_rates
 from orchestrator.system import SystemDefinitionError
 
 
@@ -34,3 +34,32 @@ def test_component_without_hint_steps_at_the_base_step():
 def test_inconsistent_hints_are_refused(base, hints, message):
     with pytest.raises(SystemDefinitionError, match=message):
         step_divisors(base, hints, "f.ssd")
+
+
+def test_round_trip_of_multiples_of_the_named_macro_step():
+    """A component stepping every m macro steps: its hint is m macro steps; the reader
+    needs the macro step (aerofmu:Master@stepSize) to tell a multiple from a divisor."""
+    base, hints = osp_steps(0.02, {"fast": 1, "slow": 1, "slower": 1}, {"slow": 2, "slower": 5})
+    assert base == 0.02
+    assert hints == pytest.approx({"fast": 0.02, "slow": 0.04, "slower": 0.1}, rel=1e-15)
+    macro, rates = step_rates(base, hints, "f", macro=0.02)
+    assert macro == 0.02
+    assert rates == {"fast": (1, 1), "slow": (1, 2), "slower": (1, 5)}
+    # without it the longest step is the macro step, the others divisors of it
+    assert step_rates(base, {"fast": 0.02, "slower": 0.1}, "f") == (0.1, {"fast": (5, 1), "slower": (1, 1)})
+
+
+def test_multiples_and_divisors_of_a_named_macro_step_together():
+    base, hints = osp_steps(0.02, {"fast": 2, "mid": 1, "slow": 1}, {"slow": 3})
+    assert base == 0.01
+    assert step_rates(base, hints, "f", macro=0.02) == (0.02, {"fast": (2, 1), "mid": (1, 1), "slow": (1, 3)})
+
+
+@pytest.mark.parametrize("hints, message", [
+    ({"a": 0.02, "b": 0.05}, "neither divides nor is a whole multiple of the macro step 0.02"),
+    ({"a": 0.02, "b": 0.03}, "neither divides nor is a whole multiple of the macro step 0.02"),
+    ({"a": 0.02, "b": 0.015}, "not a whole multiple of the base step"),
+])
+def test_hints_that_fit_no_multiple_of_the_named_macro_step_are_refused(hints, message):
+    with pytest.raises(SystemDefinitionError, match=message):
+        step_rates(0.01, hints, "f.ssd", macro=0.02)

@@ -106,6 +106,24 @@ def test_different_step_rates_are_written_as_osp_hints(tmp_path, oscillator_fmu)
     assert {n: c.step_divisor for n, c in read.components.items()} == {"fast": 4, "medium": 2, "slow": 1}
 
 
+def test_step_multiples_are_written_as_osp_hints_with_the_macro_step(tmp_path, oscillator_fmu):
+    """A component that steps every m macro steps: libcosim's reading (base step 0.01, the
+    hint a multiple of it) is the same schedule; aerofmu's annotation names the macro step
+    so that this reader makes it a multiple again, not the others divisors."""
+    system = (SystemBuilder("rates", step_size=0.01).add("slow", oscillator_fmu, step_multiple=5)
+              .add("fast", oscillator_fmu).build())
+    path = write_ssp(system, tmp_path / "rates.ssp", embed_fmus=False)
+    ssd = zipfile.ZipFile(path).read("SystemStructure.ssd")
+    _assert_valid("SystemStructureDescription.xsd", ssd)
+    text = ssd.decode()
+    assert 'baseStepSize="0.01"' in text and '<osp:StepSizeHint value="0.05"/>' in text
+    assert '<aerofmu:Master stepSize="0.01"/>' in text
+    read = load_system(path)
+    assert read.step_size == 0.01
+    assert {n: (c.step_divisor, c.step_multiple) for n, c in read.components.items()} == \
+        {"slow": (1, 5), "fast": (1, 1)}
+
+
 def test_the_system_carries_omsimulators_simulation_information(tmp_path, oscillator_fmu):
     # OMSimulator 3.0 needs it to import the system at all; it ignores step hints, so the
     # fixed-step master gets the base step (the fastest component's step), 0.01 / 4 here.
@@ -197,6 +215,9 @@ parameters = {{ mass = 1.0, x0 = 1.0 }}
 fmu = "fmus/{oscillator_fmu.name}"
 step_divisor = 2
 parameters = {{ mass = 2.0, x0 = 0.0, damping = 0.5 }}
+[components.c]
+fmu = "fmus/{oscillator_fmu.name}"
+step_multiple = 3
 [[connections]]
 from = "a.v"
 to = "b.force"
@@ -209,10 +230,12 @@ suppress_unit_conversion = true
 ''')
     authored = load_authoring(source, fmu_dir=oscillator_fmu.parent)
     system = authored.system
-    assert authored.fmu_paths == {"a": "fmus/Oscillator.fmu", "b": "fmus/Oscillator.fmu"}
+    assert authored.fmu_paths == {"a": "fmus/Oscillator.fmu", "b": "fmus/Oscillator.fmu",
+                                  "c": "fmus/Oscillator.fmu"}
     assert authored.interfaces["a"].variables["force"].unit == "N"
     assert system.components["b"].parameters == PAIR_PARAMETERS["b"]
     assert system.components["b"].step_divisor == 2
+    assert (system.components["c"].step_multiple, system.components["a"].step_multiple) == (3, 1)
     assert [c.factor for c in system.connections] == [1.0, -1.5]
     assert math.isclose(system.step_size, PAIR_STEP) and system.source == source
 
@@ -223,6 +246,10 @@ suppress_unit_conversion = true
     ('[components.a]\nparameters = {}', r"\[components\.a\]: missing 'fmu'"),
     ('[components.a]\nfmu = "Oscillator.fmu"\n[[connections]]\nfrom = "a.x"', r"\[\[connections\]\] #1: 'to'"),
     ('name = ', "Invalid"),
+    ('[components.a]\nfmu = "Oscillator.fmu"\nstep_multiple = 0',
+     r"\[components\.a\]: component 'a': step_multiple 0 must be a positive integer"),
+    ('[components.a]\nfmu = "Oscillator.fmu"\nstep_multiple = 2\nstep_divisor = 2',
+     r"\[components\.a\]: component 'a': step_divisor or step_multiple, not both"),
 ])
 def test_toml_mistakes_name_the_place(text, message, tmp_path, oscillator_fmu):
     source = tmp_path / "bad.toml"
