@@ -2,7 +2,8 @@
 a bare pythonfmu slave doing the same copy. Target (issue 2): at most 1.3x the bare cost.
 
 Both FMUs are driven through fmpy's FMU2Slave in this process, in alternating rounds, so
-machine noise affects both alike; the median of the rounds is printed.
+machine noise affects both alike; the median of the rounds is printed, in CPU time
+(``benchmarks/timing.py``, the loop every benchmark shares).
 
     python benchmarks/toolkit_overhead.py [--calls 20000] [--rounds 7]
 """
@@ -13,37 +14,16 @@ import argparse
 import statistics
 import sys
 import tempfile
-import time
 from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE.parent))
 
-from pythonfmu.builder import FmuBuilder  # noqa: E402
-
+from benchmarks.timing import bare_fmu, step_loop_us  # noqa: E402
 from fmus.toolkit.build import build_fmu  # noqa: E402
 from orchestrator.fmu import FmuInstance  # noqa: E402
 
 TARGET = 1.3
-
-
-_steps: dict[str, int] = {}  # steps taken per instance: the FMU's time goes on across rounds
-
-
-def per_call_us(instance: FmuInstance, calls: int) -> float:
-    slave = instance.slave
-    inputs = instance.vr(*(f"u{i}" for i in range(10)))
-    outputs = instance.vr(*(f"y{i}" for i in range(10)))
-    values = [float(i) for i in range(10)]
-    first = _steps.get(instance.instance_name, 0)
-    start = time.perf_counter()
-    for k in range(first, first + calls):
-        slave.setReal(inputs, values)
-        slave.doStep(k * 0.01, 0.01)
-        slave.getReal(outputs)
-    elapsed = time.perf_counter() - start
-    _steps[instance.instance_name] = first + calls
-    return elapsed / calls * 1e6
 
 
 def main() -> None:
@@ -53,15 +33,14 @@ def main() -> None:
     args = parser.parse_args()
     with tempfile.TemporaryDirectory(prefix="aerofmu_bench_") as folder:
         toolkit_fmu = build_fmu(f"{HERE / 'units' / 'passthrough.py'}:PassThroughSlave", folder)
-        bare_fmu = FmuBuilder.build_FMU(HERE / "units" / "bare_passthrough.py", dest=folder)
-        toolkit, bare = FmuInstance(toolkit_fmu, "toolkit"), FmuInstance(bare_fmu, "bare")
+        toolkit, bare = FmuInstance(toolkit_fmu, "toolkit"), FmuInstance(bare_fmu(folder), "bare")
         for instance in (toolkit, bare):
             instance.initialize()
-            per_call_us(instance, 1000)  # warm-up
+            step_loop_us(instance, 1000)  # warm-up
         rounds = {"toolkit": [], "bare": []}
         for _ in range(args.rounds):
-            rounds["bare"].append(per_call_us(bare, args.calls))
-            rounds["toolkit"].append(per_call_us(toolkit, args.calls))
+            rounds["bare"].append(step_loop_us(bare, args.calls))
+            rounds["toolkit"].append(step_loop_us(toolkit, args.calls))
         for instance in (toolkit, bare):
             instance.slave.terminate()
             instance.free()
