@@ -3,7 +3,8 @@
 Runs a flight of ``ssp/scenarios/flights.toml`` on ``ssp/generic_transport_<engine>.ssp``
 with this master (Gauss-Seidel, 20 ms), writes its results (HDF5) and PNG figures to
 ``--out`` and prints a summary (distance, fuel burnt, CG travel, real-time factor and
-the flight's own figures). ``--list`` lists the flights.
+the flight's own figures). ``--list`` lists the flights; ``--single-rate`` steps every
+unit at the macro step instead of the system's rates.
 """
 
 from __future__ import annotations
@@ -24,6 +25,9 @@ def register(commands, debug_flag) -> None:
     fly.add_argument("--payload", type=_mass, help="payload mass in kg (default: the system's 20 000)")
     fly.add_argument("--fuel", type=_mass, help="fuel on board in kg (default: the system's 25 000)")
     fly.add_argument("--stop-time", type=_mass, help="end the flight earlier, in s")
+    fly.add_argument("--single-rate", dest="multirate", action="store_false",
+                     help="every unit at the 20 ms macro step (default: the system's rates, "
+                     "engines 40 ms and fuel system 100 ms)")
     fly.add_argument("--list", action="store_true", help="list the flights and stop")
     fly.add_argument("--no-progress", dest="progress", action="store_false", help="no progress bar")
     debug_flag(fly)
@@ -53,6 +57,7 @@ def _fly(args) -> int:
     if args.fuel is not None:
         loading["fuel.initial_fuel_mass"] = args.fuel
     result = fly(args.flight, args.engine, Path(args.out), loading=loading,
-                 progress=None if args.progress else False, stop_time=args.stop_time)
+                 progress=None if args.progress else False, stop_time=args.stop_time,
+                 multirate=args.multirate)
     print(summary_text(result))
     return 0 if result.run.ok else 1

@@ -13,7 +13,7 @@ from __future__ import annotations
 import math
 import time
 import tomllib
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
@@ -102,8 +102,12 @@ def prepared_system(engine: str, flight: Flight, loading: dict | None = None,
 def fly(name: str, engine: str = "turbofan", out: Path = Path("flights"), *,
         loading: dict | None = None, progress: bool | None = None,
         catalogue: Path = CATALOGUE, ssp_dir: Path = SSP_DIR,
-        stop_time: float | None = None, system: System | None = None) -> FlightResult:
+        stop_time: float | None = None, system: System | None = None,
+        multirate: bool = True) -> FlightResult:
     """Run flight ``name`` with ``engine``; results and figures under ``out``.
+
+    ``multirate=False``: every unit at the macro step, not at the system's rates (the
+    components' ``step_multiple``).
 
     ``system``: the aircraft system to fly instead of the checked-in archive (started
     trimmed for the default loading and cruise, as :func:`.systems.started_system` gives).
@@ -121,7 +125,7 @@ def fly(name: str, engine: str = "turbofan", out: Path = Path("flights"), *,
     output = out / f"{name}_{engine}.h5"
     record = RECORDED + [v for figure in flight.figures for v in figure]
     run = simulate(system, stop_time=stop_time or flight.stop_time,
-                   options=OPTIONS,
+                   options=replace(OPTIONS, multirate=multirate),
                    parameters=flight.parameters, scenario=flight.scenario, output=output,
                    record=sorted(set(record)), decimation=flight.decimation, progress=progress)
     figures = []

@@ -15,8 +15,10 @@ Each flight runs once per engine (a session fixture); the tests read its results
 
 from __future__ import annotations
 
+import collections
 import math
 import sys
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -33,7 +35,7 @@ from fmus.airframe.equations_of_motion import FlightModel
 from fmus.airframe.trim import trim
 from fmus.common.isa import atmosphere
 from fmus.common.mass_properties import add
-from orchestrator.aircraft.flights import fly, flights
+from orchestrator.aircraft.flights import fly, flights, summary
 from orchestrator.aircraft.systems import UNITS, aircraft_system, started_system
 from orchestrator.aircraft.trimmed_start import TrimError
 from orchestrator.master import MasterOptions
@@ -99,6 +101,64 @@ def test_a_condition_beyond_stall_is_refused_before_the_run_naming_the_limit(air
     system = aircraft_system("turbofan", aircraft_fmus)
     with pytest.raises(TrimError, match="(?i)stall"):
         started_system(system, start={"airframe.initial_airspeed": 90.0})
+
+
+# ------------------------------------------------------------------ multirate
+#: the issue's tolerances of the flight's results against the single-rate run (issue 20)
+RELATIVE, ALTITUDE, SPEED = 1e-4, 0.1, 0.01
+
+
+@pytest.mark.parametrize("engine", ENGINES)
+def test_engines_and_fuel_step_at_100_ms_by_default_read_from_the_archive_and_applied(
+        systems, engine, tmp_path):
+    """The rates of ssp/src/aircraft/: engines and fuel system every fifth 20 ms macro step,
+    the rest every step; written into the SSD and read back the same; the master steps
+    the units at them, or at one rate when told."""
+    from orchestrator.aircraft.flights import OPTIONS
+    from orchestrator.master import Master
+    from orchestrator.ssp import load_system, write_ssp
+
+    expected = {"airframe": 1, "engine_1": 5, "engine_2": 5, "fuel": 5, "structure": 1, "fcs": 1}
+    system = systems[engine]
+    assert {n: c.step_multiple for n, c in system.components.items()} == expected
+    assert system.components["engine_1"].parameters["max_integration_step"] == 0.1
+    read = load_system(write_ssp(system, tmp_path / "aircraft.ssp", embed_fmus=False))
+    assert read.step_size == 0.02
+    assert {n: (c.step_divisor, c.step_multiple) for n, c in read.components.items()} == \
+        {n: (1, m) for n, m in expected.items()}
+    for multirate, every in ((True, expected), (False, dict.fromkeys(expected, 1))):
+        master = Master(read, replace(OPTIONS, multirate=multirate))
+        steps = collections.Counter()
+        try:
+            master.initialize()
+            for c in master.components.values():
+                def counted(t, h, _call=c.do_step, _name=c.name):
+                    steps[_name, round(h, 12)] += 1
+                    return _call(t, h)
+                c.do_step = counted
+            for _ in range(10):
+                master.step()
+        finally:
+            master.close()
+        assert steps == {(n, round(0.02 * m, 12)): 10 // m for n, m in every.items()}
+
+
+def test_multirate_flies_the_cruise_as_the_single_rate_run_within_the_tolerances(systems, tmp_path):
+    """Two minutes of cruise at the default rates and at one rate: distance, fuel burnt and
+    CG travel to 1e-4 relative, altitude and airspeed within 0.1 m and 0.01 m/s all along
+    (measured over 600 s: 1e-10, 1.5e-7, 8e-6 relative; 1.7e-6 m, 1.2e-6 m/s)."""
+    runs = {}
+    for multirate in (True, False):
+        result = fly("cruise", "turbofan", tmp_path / str(multirate), system=systems["turbofan"],
+                     progress=False, stop_time=120.0, multirate=multirate)
+        assert result.run.status == "completed", result.run.reason
+        runs[multirate] = summary(result), read_results(result.output)
+    (multi, m), (single, s) = runs[True], runs[False]
+    for key in ("distance (km)", "fuel burnt (kg)", "CG travel x (mm)"):
+        assert multi[key] == pytest.approx(single[key], rel=RELATIVE), key
+    assert np.max(np.abs(m["airframe.altitude"] - s["airframe.altitude"])) < ALTITUDE
+    assert np.max(np.abs(m["airframe.true_airspeed"] - s["airframe.true_airspeed"])) < SPEED
+    assert not np.array_equal(m["engine_1.net_thrust"], s["engine_1.net_thrust"])   # not one rate twice
 
 
 # ------------------------------------------------------------------ every flight
