@@ -401,28 +401,35 @@ def test_coupling_error_statistics_by_hand_across_blocks():
     assert empty.summary()["worst_connection"] is None and empty.summary()["steps"] == 1
 
 
-def test_an_adaptive_run_resumed_from_a_checkpoint_continues_bit_identically(built, tmp_path):
-    """The coupling error's running magnitude is part of the checkpoint: it sets the steps."""
+def _run_checkpointed(master, stop, tmp_path, read, resume_from=None, save_at=None):
+    """``read(master)`` after running ``master`` to ``stop``, resumed from a checkpoint or
+    saving one at the first communication point at or after ``save_at``; and that file."""
     from orchestrator import checkpoint
 
-    def run(resume_from=None, save_at=None):
+    try:
+        master.initialize()
+        if resume_from:
+            checkpoint.restore(master, resume_from)
+        saved = None
+        while stop - master.time > 1e-12:
+            if save_at is not None and saved is None and master.time >= save_at - 1e-12:
+                saved = checkpoint.save(master, tmp_path / "mid.zip")
+            master.step(min(master.step_size, stop - master.time))
+        return read(master), saved
+    finally:
+        master.close()
+
+
+def test_an_adaptive_run_resumed_from_a_checkpoint_continues_bit_identically(built, tmp_path):
+    """The coupling error's running magnitude is part of the checkpoint: it sets the steps."""
+    def run(**given):
         master = Master(two_mass(built), MasterOptions(step_size=0.01, adaptive=True,
                                                        extrapolation=1, rtol=1e-3, atol=1e-6))
-        try:
-            master.initialize()
-            if resume_from:
-                checkpoint.restore(master, resume_from)
-            saved = None
-            while 1.0 - master.time > 1e-12:
-                if save_at is not None and saved is None and master.time >= save_at:
-                    saved = checkpoint.save(master, tmp_path / "mid.zip")
-                master.step(min(master.step_size, 1.0 - master.time))
-            return master.value("m1.x"), master.report()["coupling_error"], saved
-        finally:
-            master.close()
+        return _run_checkpointed(master, 1.0, tmp_path,
+                                 lambda m: (m.value("m1.x"), m.report()["coupling_error"]), **given)
 
-    x_whole, error_whole, saved = run(save_at=0.5)
-    x_resumed, error_resumed, _ = run(resume_from=saved)
+    (x_whole, error_whole), saved = run(save_at=0.5)
+    (x_resumed, error_resumed), _ = run(resume_from=saved)
     assert x_resumed == x_whole
     # v reaches its largest value (4.0 m/s) between 0 and 0.5 s: only the checkpoint knows
     magnitudes = [(label, c["magnitude"]) for label, c in error_whole["per_connection"].items()]
@@ -436,24 +443,14 @@ def test_a_run_with_a_step_multiple_resumed_mid_step_continues_bit_identically(b
     step and the values at its ends; a run at one rate cannot resume it."""
     from orchestrator import checkpoint
 
-    def run(resume_from=None, save_at=None, multirate=True):
+    def run(multirate=True, **given):
         master = Master(two_mass(built, multiple=3), MasterOptions(step_size=0.01, extrapolation=1,
                                                                    multirate=multirate))
-        try:
-            master.initialize()
-            if resume_from:
-                checkpoint.restore(master, resume_from)
-            saved = None
-            while 0.3 - master.time > 1e-12:
-                if save_at is not None and saved is None and master.time >= save_at - 1e-12:
-                    saved = checkpoint.save(master, tmp_path / "mid.zip")
-                master.step()
-            return master.value("m1.x"), master.value("m2.x"), saved
-        finally:
-            master.close()
+        return _run_checkpointed(master, 0.3, tmp_path,
+                                 lambda m: (m.value("m1.x"), m.value("m2.x")), **given)
 
-    *whole, saved = run(save_at=0.14)      # 14 macro steps: 2 into m1's 5th step
-    *resumed, _ = run(resume_from=saved)
+    whole, saved = run(save_at=0.14)      # 14 macro steps: 2 into m1's 5th step
+    resumed, _ = run(resume_from=saved)
     assert resumed == whole
     with pytest.raises(checkpoint.CheckpointError, match="component m1 stepped at a multiple"):
         run(resume_from=saved, multirate=False)
