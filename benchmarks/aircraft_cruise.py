@@ -152,7 +152,7 @@ def main() -> None:
           f"instrumented run, less the timer's {timer * 1e6:.1f} us per call):")
     own = {name: max(0.0, seconds - timer * calls[name]) / steps for name, seconds in spent.items()}
     for name, seconds in sorted(own.items(), key=lambda item: -item[1]):
-        print(f"    {name:10s} {seconds * 1e6:7.0f} us  ({calls[name] / steps:.0f} calls)")
+        print(f"    {name:10s} {seconds * 1e6:7.0f} us  ({calls[name] / steps:.1f} calls)")
     print(f"    {'master':10s} {(cpu / steps - sum(own.values())) * 1e6:7.0f} us  (the rest: its own work, "
           f"the calls' Python frames, caches)")
     print(f"  the master alone, every FMU call a no-op: {alone / steps * 1e6:.0f} us per macro step")

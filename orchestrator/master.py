@@ -285,8 +285,8 @@ class Master:
         if o.algorithm == "iterative" or o.adaptive:
             raise SystemDefinitionError(
                 f"{', '.join(c.name for c in slow)}: a step_multiple needs a fixed macro step and "
-                f"the jacobi or gauss-seidel algorithm (not {'adaptive steps' if o.adaptive else 'iterative'}"
-                " coupling); choose one rate (multirate off)")
+                f"the jacobi or gauss-seidel algorithm, not {'adaptive steps' if o.adaptive else 'iterative coupling'}; "
+                "run them at one rate (--single-rate, MasterOptions(multirate=False))")
         if not self._single_rate:
             raise SystemDefinitionError("a system cannot have both step_divisor and step_multiple "
                                         "components; give the fast ones the macro step")
