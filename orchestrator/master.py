@@ -565,8 +565,7 @@ class Master:
         weight = (tau - t) / H
         for c in self.order:
             if c.step_multiple > 1:
-                # its inputs at the middle of its own step: the same lines, m times as far
-                self._advance_multiple(c, t, H, Y0 + c.step_multiple * (values - Y0))
+                self._advance_multiple(c, t, H, values, Y0)
                 if not jacobi and self._read_later[c.name]:
                     s = c.outputs
                     start = Y0[s]
@@ -586,14 +585,16 @@ class Master:
                 start = Y0[s]
                 values[s] = start + weight * (Y[s] - start)
 
-    def _advance_multiple(self, c: LiveComponent, t: float, H: float, sources: np.ndarray) -> None:
+    def _advance_multiple(self, c: LiveComponent, t: float, H: float, values: np.ndarray,
+                          Y0: np.ndarray | None = None) -> None:
         """A ``step_multiple`` m component in the macro step [t, t + H]: at the first of its
-        m macro steps it steps m H from ``sources`` (the output vector at the middle of its
-        step); every macro step its outputs in Y become the line between its values at the
-        start and the end of its step, at t + H."""
+        m macro steps it steps m H, its inputs from ``values`` (held), or with ``Y0`` (the
+        outputs at t) from ``values`` at t + H/2 extrapolated along the same lines m times
+        as far, to the middle of its step; every macro step its outputs in Y become the
+        line between its values at the start and the end of its step, at t + H."""
         m, s = c.step_multiple, c.outputs
         if c._phase == 0:
-            self._gather(c, sources)
+            self._gather(c, values if Y0 is None else Y0 + m * (values - Y0))
             bounds = c._bounds
             if bounds is not None and self.options.extrapolation:
                 inputs = c._coupled_inputs
