@@ -275,6 +275,11 @@ def test_short_period_and_phugoid_from_the_doublet_agree_with_the_linear_modes(f
     window = r.time >= 70.0
     speed = r["airframe.true_airspeed"][window][::int(round(1.0 / h))]
     pairs = oscillatory_pairs(era_eigenvalues((speed - speed.mean())[:, None], 1.0, order=4))
+    # the fit's other two roots describe the slow drift under the burning fuel: two real
+    # roots near 0, or (multirate, measured) a pair of period 4350 s, which no 330 s record
+    # can identify as an oscillation; the phugoid is the slowest pair the record holds
+    # (74.58 s at one rate and at the default rates)
+    pairs = [p for p in pairs if 2.0 * math.pi / abs(p.imag) < speed.size]
     period, damping = period_and_damping(min(pairs, key=abs))
     expected = modes["phugoid"]
     assert period == pytest.approx(expected.period, rel=0.05)
