@@ -447,6 +447,7 @@ def test_fly_runs_the_flight_with_its_settings_and_draws_its_figures(monkeypatch
     # README, "Coupling": Gauss-Seidel at 20 ms with linearly extrapolated inputs
     options = kwargs["options"]
     assert (options.algorithm, options.step_size, options.extrapolation) == ("gauss-seidel", 0.02, 1)
+    assert options.multirate is True      # the system's rates (README, "Multirate")
     assert kwargs["record"] == sorted(set(flights_module.RECORDED + ["airframe.altitude",
                                                                      "engine_1.net_thrust",
                                                                      "zz.extra"]))
@@ -462,8 +463,11 @@ def test_fly_runs_the_flight_with_its_settings_and_draws_its_figures(monkeypatch
                         lambda system, **kwargs: simulated.append((system, kwargs))
                         or RunResult("failed", 1.0, output=None))
     plotted.clear()
-    result = flights_module.fly("climb", "turbofan", out, catalogue=catalogue, stop_time=10.0)
+    result = flights_module.fly("climb", "turbofan", out, catalogue=catalogue, stop_time=10.0,
+                                multirate=False)
     assert simulated[-1][1]["stop_time"] == 10.0 and simulated[-1][1]["progress"] is None
+    assert simulated[-1][1]["options"].multirate is False   # --single-rate
+    assert flights_module.OPTIONS.multirate is True         # the flights' own options untouched
     assert simulated[-1][1]["output"] == out / "climb_turbofan.h5"
     assert prepared[-1] == ("turbofan", flight, None, flights_module.SSP_DIR, None)
     assert result.figures == [] and not plotted
@@ -482,3 +486,19 @@ def test_summary_text_lists_the_run_and_every_summary_figure(tmp_path):
     assert text[-1] == "  set-up (trimmed start) 1.0 s, total 5.0 s"
     result.run.output = None
     assert not any("distance (km)" in line for line in flights_module.summary_text(result).splitlines())
+
+
+@pytest.mark.parametrize("flag, multirate", [((), True), (("--single-rate",), False)])
+def test_aerofmu_fly_passes_the_rate_choice_to_the_flight(monkeypatch, tmp_path, flag, multirate):
+    from orchestrator.cli import main
+
+    asked = []
+
+    def fly(name, engine, out, **kwargs):
+        asked.append((name, engine, kwargs["multirate"]))
+        return _flight_result(tmp_path / "f.csv")
+
+    monkeypatch.setattr(flights_module, "fly", fly)
+    monkeypatch.setattr(flights_module, "summary_text", lambda result: "summary")
+    assert main(["fly", "cruise", "--out", str(tmp_path), *flag]) == 0
+    assert asked == [("cruise", "turbofan", multirate)]
