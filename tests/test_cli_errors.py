@@ -416,3 +416,23 @@ def test_record_patterns_and_names_too_long(aerofmu, tmp_path):
             *run_pair("--output", tmp_path / ("r" * 300 + ".csv")))
     refused(aerofmu, r"File name too long", "run", tmp_path / ("s" * 300 + ".ssp"))
     refused(aerofmu, r"File name too long", *run_pair("--resume", tmp_path / ("c" * 300 + ".zip")))
+
+
+def test_a_step_multiple_with_adaptive_steps_is_refused_in_one_line_unless_single_rate(aerofmu, tmp_path):
+    from orchestrator.ssp import load_system, write_ssp
+
+    system = load_system(PAIR)
+    system.components["b"].step_multiple = 2
+    slow = write_ssp(system, tmp_path / "slow.ssp", embed_fmus=True)
+    if system.resources is not None:
+        system.resources.cleanup()
+    assert load_system(slow).components["b"].step_multiple == 2
+    refused(aerofmu, r"^aerofmu run: b: a step_multiple needs a fixed macro step .* not adaptive steps; "
+            r"run them at one rate \(--single-rate", "run", slow, "--no-progress", "--adaptive",
+            "--stop-time", "0.1")
+    status, out, err = aerofmu("run", slow, "--no-progress", "--adaptive", "--single-rate",
+                               "--stop-time", "0.1", "--output", tmp_path / "r.csv")
+    assert status == 0, err
+    status, out, err = aerofmu("run", slow, "--no-progress", "--stop-time", "0.1",
+                               "--output", tmp_path / "r.csv")
+    assert status == 0, err
