@@ -4,7 +4,8 @@ Runs a flight of ``ssp/scenarios/flights.toml`` on ``ssp/generic_transport_<engi
 with this master (Gauss-Seidel, 20 ms), writes its results (HDF5), its PNG figures and a
 summary page to ``--out`` and prints a summary (distance along the track, fuel burnt, CG
 travel, each engine's TSFC, real-time factor and the flight's figures of merit).
-``--list`` lists the flights.
+``--list`` lists the flights; ``--single-rate`` steps every unit at the macro step
+instead of the system's rates.
 """
 
 from __future__ import annotations
@@ -31,6 +32,9 @@ def register(commands, debug_flag) -> None:
     fly.add_argument("--fuel", type=_mass, help="fuel on board in kg (default: the system's 25 000)")
     fly.add_argument("--stop-time", type=real(positive=True),
                      help="end the flight earlier, in s (> 0; default: the flight's own)")
+    fly.add_argument("--single-rate", dest="multirate", action="store_false",
+                     help="every unit at the 20 ms macro step (default: the system's rates, "
+                     "engines and fuel system every 100 ms)")
     fly.add_argument("--list", action="store_true", help="list the flights and stop")
     fly.add_argument("--no-progress", dest="progress", action="store_false", help="no progress bar")
     debug_flag(fly)
@@ -60,7 +64,8 @@ def _fly(args) -> int:
     if args.fuel is not None:
         loading["fuel.initial_fuel_mass"] = args.fuel
     result = fly(args.flight, args.engine, Path(args.out), loading=loading,
-                 progress=None if args.progress else False, stop_time=args.stop_time)
+                 progress=None if args.progress else False, stop_time=args.stop_time,
+                 multirate=args.multirate)
     print(summary_text(result))
     if not result.run.ok:   # the summary is on stdout; the failure is one line on stderr
         from ..cli import one_line

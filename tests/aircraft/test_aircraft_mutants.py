@@ -503,6 +503,7 @@ def test_fly_runs_the_flight_with_its_settings_and_draws_its_figures(monkeypatch
     # README, "Coupling": Gauss-Seidel at 20 ms with linearly extrapolated inputs
     options = kwargs["options"]
     assert (options.algorithm, options.step_size, options.extrapolation) == ("gauss-seidel", 0.02, 1)
+    assert options.multirate is True      # the system's rates (README, "Multirate")
     assert kwargs["record"] == sorted(set(flights_module.RECORDED + ["airframe.altitude",
                                                                      "engine_*.net_thrust",
                                                                      "airframe.beta"]))
@@ -516,8 +517,11 @@ def test_fly_runs_the_flight_with_its_settings_and_draws_its_figures(monkeypatch
                         lambda system, **kwargs: simulated.append((system, kwargs))
                         or RunResult("failed", 1.0, output=None))
     plotted.clear()
-    result = flights_module.fly("climb", "turbofan", out, catalogue=catalogue, stop_time=10.0)
+    result = flights_module.fly("climb", "turbofan", out, catalogue=catalogue, stop_time=10.0,
+                                multirate=False)
     assert simulated[-1][1]["stop_time"] == 10.0 and simulated[-1][1]["progress"] is None
+    assert simulated[-1][1]["options"].multirate is False   # --single-rate
+    assert flights_module.OPTIONS.multirate is True         # the flights' own options untouched
     assert simulated[-1][1]["output"] == out / "climb_turbofan.h5"
     assert prepared[-1] == ("turbofan", flight, None, flights_module.SSP_DIR, None)
     assert result.figures == [] and not plotted
@@ -560,3 +564,19 @@ def test_summary_text_adds_the_flights_figures_of_merit(tmp_path):
     assert f"  {'largest altitude deviation':36s} 7.00 m (23.0 ft)" in text
     assert f"  {'fuel burnt':36s} 50.0 kg" in text
     assert f"  {'CG travel':36s} +2.00 mm" in text
+
+
+@pytest.mark.parametrize("flag, multirate", [((), True), (("--single-rate",), False)])
+def test_aerofmu_fly_passes_the_rate_choice_to_the_flight(monkeypatch, tmp_path, flag, multirate):
+    from orchestrator.cli import main
+
+    asked = []
+
+    def fly(name, engine, out, **kwargs):
+        asked.append((name, engine, kwargs["multirate"]))
+        return _flight_result(tmp_path / "f.csv")
+
+    monkeypatch.setattr(flights_module, "fly", fly)
+    monkeypatch.setattr(flights_module, "summary_text", lambda result: "summary")
+    assert main(["fly", "cruise", "--out", str(tmp_path), *flag]) == 0
+    assert asked == [("cruise", "turbofan", multirate)]
