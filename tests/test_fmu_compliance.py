@@ -15,7 +15,7 @@ from fmpy.validation import validate_fmu
 from lxml import etree
 
 from conftest import ALL_UNITS
-from helpers import new_instance, perturbed_inputs, real_ports, run, step_size
+from helpers import error_messages, new_instance, perturbed_inputs, real_ports, run, step_size
 
 FMI2_XSD = Path(fmpy.__file__).parent / "schema" / "fmi2" / "fmi2ModelDescription.xsd"
 names = pytest.mark.parametrize("name", sorted(ALL_UNITS))
@@ -363,3 +363,94 @@ def test_initial_unknowns_declare_every_input_they_depend_on(built, name):
     instance.slave.exitInitializationMode()
     instance.free()
     assert not undeclared
+
+
+# ---------------------------------------------------------------------- FMU states from elsewhere
+def _serialised_after(instance, steps: int) -> bytes:
+    run(instance, steps)
+    state = instance.slave.getFMUstate()
+    serialised = bytes(instance.slave.serializeFMUstate(state))
+    instance.slave.freeFMUstate(state)
+    return serialised
+
+
+def _restore_and_run(instance, serialised: bytes, steps: int, start_steps: int):
+    instance.slave.setFMUstate(instance.slave.deSerializeFMUstate(serialised))
+    return run(instance, steps, start_time=start_steps * step_size(instance))
+
+
+@names
+def test_a_state_restores_before_initialisation_as_fmi2_allows(built, name):
+    # FMI 2.0, section 4.2.4: fmi2SetFMUstate is allowed in instantiated and initialisation
+    # mode, also after fmi2Reset; Airframe, FuelSystem and Structure answered fmi2Error (an
+    # AttributeError in the unit's restore). The continuation equals that of an initialised
+    # instance restoring the same state.
+    saving = new_instance(built(name))
+    saving.initialize()
+    serialised = _serialised_after(saving, 3)
+    saving.free()
+    expected = None
+    for where in ("initialised", "instantiated", "initialisation mode", "after reset"):
+        instance = new_instance(built(name))
+        if where == "initialised":
+            instance.initialize()
+        elif where == "initialisation mode":
+            instance.slave.setupExperiment(startTime=0.0)
+            instance.slave.enterInitializationMode()
+        elif where == "after reset":
+            instance.initialize()
+            run(instance, 1)
+            instance.slave.reset()
+        got = _restore_and_run(instance, serialised, 5, 3)
+        assert error_messages(instance) == [], where
+        instance.free()
+        expected = expected or got
+        assert got == expected, where
+
+
+OTHER_SETUP = {  # a parameter each unit's physics depends on, away from its start value
+    "Airframe": {"initial_altitude": 9000.0}, "FuelSystem": {"initial_fuel_mass": 20000.0},
+    "Structure": {"damping_ratio": 0.02}, "FlightControl": {"target_altitude": 11100.0},
+    "Turbojet": {"governor_gain": 3.5}, "Turbofan": {"governor_gain": 3.5},
+    "Oscillator": {"stiffness": 30.0}, "StubEngine": {"max_static_thrust": 100000.0},
+    "BaseExcitedMass": {"stiffness": 12.0, "x0": 0.1}, "Damper": {"damping": 2.0, "velocity": 1.0},
+}
+
+
+def test_every_unit_has_a_setup_for_the_restore_test():
+    assert set(OTHER_SETUP) == set(ALL_UNITS)
+
+
+@names
+def test_a_state_restored_into_an_instance_set_up_otherwise_continues_as_the_saving_one(built, name):
+    # the state carries the parameters and what they implied (trim, applied inputs): the
+    # restoring instance must continue exactly as the saving one restoring it
+    saving = new_instance(built(name))
+    saving.initialize(**OTHER_SETUP[name])
+    serialised = _serialised_after(saving, 5)
+    expected = _restore_and_run(saving, serialised, 40, 5)
+    saving.free()
+    restoring = new_instance(built(name))
+    restoring.initialize()
+    own = run(restoring, 45)[5:]
+    got = _restore_and_run(restoring, serialised, 40, 5)
+    restoring.free()
+    assert got == expected
+    assert own != expected   # the other setup matters
+
+
+def test_an_airframe_state_restored_into_a_default_airframe_flies_as_the_one_that_saved_it(built):
+    # issue 17: A at 9000 m steps 5 and serialises, B (11000 m) restores it; after 250
+    # steps A was at 8999.3 m and B at 9016.4 m (B kept its own trim's controls)
+    a, b = new_instance(built("Airframe")), new_instance(built("Airframe"))
+    a.initialize(initial_altitude=9000.0)
+    b.initialize()
+    serialised = _serialised_after(a, 5)
+    b.slave.setFMUstate(b.slave.deSerializeFMUstate(serialised))
+    h = step_size(a)
+    after_a, after_b = run(a, 250, start_time=5 * h), run(b, 250, start_time=5 * h)
+    assert a.get("altitude") == b.get("altitude")
+    assert after_a == after_b
+    assert abs(a.get("altitude")[0] - 9000.0) < 5.0
+    a.free()
+    b.free()

@@ -236,10 +236,13 @@ class AirframeSlave(UnitSlave):
             self._after_substep = self._model.normalise_6dof
 
     def restored(self):
-        """A state saved by an instance with other parameters: rebuild the physics."""
-        if _parameters_of(self) != self._built_from:
+        """A state saved by another instance (set up with other parameters or initial
+        condition, or never initialised): rebuild the physics when the state's parameters
+        differ, and apply the state's inputs with its trim, as the saving instance had."""
+        if _parameters_of(self) != getattr(self, "_built_from", None):
             self._build()
-            self._apply_inputs(_inputs_of(self))
+        self._fuel_key = None
+        self._apply_inputs(_inputs_of(self))
 
     def setup(self):
         self._build()

@@ -149,7 +149,11 @@ class FuelSystemSlave(UnitSlave):
         self._model = TankMassModel(_TANKS, tables)
 
     def restored(self):
-        """After a state was set: the tank masses and direction come from the state."""
+        """After a state was set: the tank masses and direction come from the state (also
+        into an instance never initialised)."""
+        if not hasattr(self, "_system"):
+            self._system = FuelSystem(_DATA)
+            self._checked_density = None
         self._system.masses = self._masses
         self._system.burnt = self._burnt
         self._build_model()

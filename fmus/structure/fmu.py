@@ -159,8 +159,8 @@ class StructureSlave(UnitSlave):
 
     def restored(self):
         self._published_inputs = None
-        if _parameters_of(self) != self._built_from:
-            self._build()
+        if _parameters_of(self) != getattr(self, "_built_from", None):
+            self._build()   # other parameters, or an instance never initialised
 
     def step(self, current_time, step_size):
         if step_size != self._h:
