@@ -2,10 +2,14 @@
 
 from __future__ import annotations
 
+import itertools
+import json
 import math
+import struct
 import subprocess
 import sys
 import zipfile
+import zlib
 from pathlib import Path
 
 import fmpy
@@ -454,3 +458,133 @@ def test_an_airframe_state_restored_into_a_default_airframe_flies_as_the_one_tha
     assert abs(a.get("altitude")[0] - 9000.0) < 5.0
     a.free()
     b.free()
+
+
+HEADER = struct.Struct("<8sIIQ64sddii")   # native/loader.c, Header
+
+
+def _crafted(serialised: bytes, edit, layer_state=None) -> bytes:
+    """The state with its JSON edited and the header made consistent again (length, CRC):
+    bytes only the unit's own content checks can refuse."""
+    fields = list(HEADER.unpack_from(serialised))
+    document = json.loads(serialised[HEADER.size:])
+    edit(document["state"])
+    body = json.dumps(document, separators=(",", ":")).encode()
+    if layer_state is not None:
+        fields[-2] = layer_state
+    fields[3] = HEADER.size + len(body)
+    data = bytearray(HEADER.pack(*fields) + body)
+    struct.pack_into("<I", data, 8, zlib.crc32(bytes(data[12:])))
+    return bytes(data)
+
+
+def _set_port(name, value):
+    return lambda state: state["ports"].__setitem__(name, value)
+
+
+@names
+def test_a_state_whose_content_is_not_valid_is_refused_even_with_a_good_checksum(built, name):
+    instance = new_instance(built(name))
+    instance.initialize()
+    serialised = _serialised_after(instance, 2)
+    output = real_ports(instance, "output")[0].name
+    bounded = first_bounded_input(instance)
+    beyond = (float(bounded.max) + abs(float(bounded.max)) + 1.0 if bounded.max is not None
+              else float(bounded.min) - abs(float(bounded.min)) - 1.0 if bounded.min is not None else math.nan)
+    internal = next(iter(json.loads(serialised[HEADER.size:])["state"]["internal"]), None)
+    crafted = {
+        "NaN in an output": _crafted(serialised, _set_port(output, math.nan)),
+        "inf in an output": _crafted(serialised, _set_port(output, math.inf)),
+        "a string in a Real port": _crafted(serialised, _set_port(bounded.name, "1.0")),
+        "a Boolean in a Real port": _crafted(serialised, _set_port(bounded.name, True)),
+        "an input beyond its range": _crafted(serialised, _set_port(bounded.name, beyond)),
+        "a terminated phase under a step-complete header": _crafted(
+            serialised, lambda state: state.__setitem__("phase", "terminated")),
+        "a stepping phase under an instantiated header": _crafted(serialised, lambda state: None, 1),
+        "a missing port": _crafted(serialised, lambda state: state["ports"].pop(output)),
+        "an unknown phase": _crafted(serialised, lambda state: state.__setitem__("phase", "flying")),
+    }
+    if internal is not None:
+        crafted["NaN in the unit's state"] = _crafted(
+            serialised, lambda state: state["internal"].__setitem__(internal, math.nan))
+    outputs = [v.valueReference for v in real_ports(instance, "output")]
+    before = instance.slave.getReal(outputs)
+    for label, data in crafted.items():
+        assert status_of(instance.slave.deSerializeFMUstate, data) == 3, label
+        assert "the state's content is not valid" in last_error(instance), label
+    # nothing was restored: the instance goes on from where it was
+    assert instance.slave.getReal(outputs) == before
+    assert _crafted(serialised, lambda state: None) == serialised   # the crafting itself is exact
+    again = _restore_and_run(instance, _crafted(serialised, lambda state: None), 1, 2)
+    assert all(math.isfinite(v) for v in again[0])
+    instance.free()
+
+
+@names
+def test_the_communication_point_tolerance_is_relative_to_the_time_not_the_step(built, name):
+    # FMI 2.0, section 4.2.2: a step starts at the FMU's time; 1e-9 x max(|t|, h) let
+    # doStep(t = 0.5, h = 1e9) pass at FMU time 0.02
+    instance = new_instance(built(name))
+    instance.initialize()
+    h = step_size(instance)
+    run(instance, 1)
+    for t, size in ((0.5, 1e9), (h + 1e-6, 1e4), (0.0, 1e12)):
+        assert status_of(instance.slave.doStep, t, size) == 3, (t, size)
+        assert "differs from the FMU's time" in last_error(instance), (t, size)
+    # rounding of the master's clock (start + k h against a sum of steps) still passes
+    instance.slave.doStep(h * (1 + 1e-12), h)
+    instance.free()
+
+
+def test_no_fmu_accepts_another_fmus_component_or_state(built):
+    # issue 17: every aerofmu library had the same magic numbers, so the FuelSystem took a
+    # Structure's state (and its time) and stepped a Structure's component. Every pair of
+    # units, both loaded in this process: each library refuses the other's objects with
+    # fmi2Error, naming whose they are, and neither instance changes.
+    from ctypes import byref, c_size_t, create_string_buffer
+    from fmpy.fmi2 import fmi2Boolean, fmi2FMUstate, fmi2Real, fmi2ValueReference
+
+    from fmus.registry import UNITS
+
+    instances = {name: new_instance(built(name)) for name in sorted(UNITS)}
+    states, outputs = {}, {}
+    for name, instance in instances.items():
+        instance.initialize()
+        states[name] = instance.slave.getFMUstate()
+        outputs[name] = [v.valueReference for v in real_ports(instance, "output")]
+    before = {name: instance.slave.getReal(outputs[name]) for name, instance in instances.items()}
+    for mine, other in itertools.permutations(instances, 2):
+        library, component = instances[mine].slave, instances[mine].slave.component
+        foreign, theirs = instances[other].slave.component, states[other]
+        vr = (fmi2ValueReference * 1)(outputs[other][0])
+        value = (fmi2Real * 1)(0.0)
+        size = c_size_t(0)
+        serialised = create_string_buffer(bytes(instances[mine].slave.serializeFMUstate(states[mine])))
+        overwritten = fmi2FMUstate(theirs.value)
+        calls = {
+            "fmi2SetFMUstate": lambda: library.fmi2SetFMUstate(component, theirs),
+            "fmi2SerializedFMUstateSize": lambda: library.fmi2SerializedFMUstateSize(component, theirs, byref(size)),
+            "fmi2SerializeFMUstate": lambda: library.fmi2SerializeFMUstate(component, theirs, serialised, 1),
+            "fmi2FreeFMUstate": lambda: library.fmi2FreeFMUstate(component, byref(overwritten)),
+            "fmi2GetFMUstate": lambda: library.fmi2GetFMUstate(component, byref(overwritten)),
+            "fmi2DeSerializeFMUstate": lambda: library.fmi2DeSerializeFMUstate(
+                component, serialised, len(serialised.raw) - 1, byref(overwritten)),
+            "fmi2DoStep": lambda: library.fmi2DoStep(foreign, 0.0, 0.02, fmi2Boolean(1)),
+            "fmi2GetReal": lambda: library.fmi2GetReal(foreign, vr, 1, value),
+            "fmi2SetReal": lambda: library.fmi2SetReal(foreign, vr, 0, value),
+            "fmi2Terminate": lambda: library.fmi2Terminate(foreign),
+            "fmi2Reset": lambda: library.fmi2Reset(foreign),
+            "fmi2GetFMUstate of the other's component": lambda: library.fmi2GetFMUstate(foreign, byref(overwritten)),
+        }
+        for label, call in calls.items():
+            assert status_of(call) == 3, (mine, other, label)
+            assert overwritten.value == theirs.value, (mine, other, label)
+        assert "is a state of FMU" in last_error(instances[mine])
+        assert "is an instance of FMU" in last_error(instances[other])
+        library.fmi2FreeInstance(foreign)   # refused too: the other instance lives on
+    for name, instance in instances.items():   # nothing changed: every instance steps on
+        assert instance.slave.getReal(outputs[name]) == before[name], name
+        instance.slave.setFMUstate(states[name])
+        instance.slave.doStep(0.0, step_size(instance))
+        instance.slave.freeFMUstate(states[name])
+        instance.free()

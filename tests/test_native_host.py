@@ -192,3 +192,39 @@ def test_an_interpreter_without_numpy_and_scipy_is_named(unrecorded, host, tmp_p
     done, _, _ = _run(host, unrecorded["Oscillator"], tmp_path, {"PATH": "/usr/bin:/bin"})
     assert done.returncode == 3
     assert f"the FMU needs numpy and scipy, but {bare} cannot import" in done.stderr
+
+
+def test_a_second_instantiation_with_a_bad_resource_location_answers_null(built, host, tmp_path):
+    # issue 17: the variable table was read only at the first fmi2Instantiate, so a second
+    # one with a NULL location aborted the host, an empty, missing, unrelated or http one
+    # crashed it, and another FMU's resources gave that FMU's class behind this table. Each
+    # case runs in its own host process: a crash is a failed test, not a dead pytest.
+    name, other = "Oscillator", "StubEngine"
+    md = fmpy.read_model_description(str(built(name)))
+    folder = extract(built(name), tmp_path / "unzipped")
+    elsewhere = extract(built(other), tmp_path / "other")
+    unrelated = tmp_path / "unrelated"
+    unrelated.mkdir()
+    (unrelated / "aerofmu_variables.txt").write_text("guid {0000}\n")
+    cases = {
+        "NULL": "NULL", "empty": "", "missing folder": f"file://{tmp_path}/missing/resources",
+        "an unrelated folder": f"file://{tmp_path}", "a folder with another guid": f"file://{unrelated}",
+        "http": "http://example.com/resources", "a relative path": "resources",
+        "another FMU's resources": f"file://{elsewhere}/resources",
+    }
+    why = {"NULL": "is not a file:// URI", "empty": "is not a file:// URI", "http": "is not a file:// URI",
+           "a relative path": "is not a file:// URI", "missing folder": "cannot read",
+           "an unrelated folder": "cannot read", "a folder with another guid": "holds the resources of FMU {0000}",
+           "another FMU's resources": "holds the resources of FMU"}
+    for label, location in [*cases.items(), ("this FMU's own", f"file://{folder}/resources")]:
+        done = subprocess.run([str(host), str(folder), md.coSimulation.modelIdentifier, md.guid, "second",
+                               repr(float(md.defaultExperiment.stepSize)), "0", location],
+                              env={"PATH": "/usr/bin:/bin"}, capture_output=True, text=True, timeout=120)
+        assert done.returncode == 0, (label, done.returncode, done.stderr[-2000:])
+        lines = done.stdout.split("\n")
+        own = label == "this FMU's own"
+        assert lines[:3] == [f"second {0 if own else -1}", "first-steps 0", "done"], label
+        if not own:   # one logged reason
+            refusals = [line for line in done.stderr.splitlines() if line.startswith("[second status 3]")]
+            assert len(refusals) == 1 and why[label] in refusals[0], (label, done.stderr[-1500:])
+            assert refusals[0].startswith("[second status 3] aerofmu: cannot instantiate second: "), label

@@ -29,10 +29,12 @@ from __future__ import annotations
 import copy
 import math
 import operator
+import struct
 import sys
 import traceback
 from typing import ClassVar
 
+import numpy as np
 from pythonfmu.enums import Fmi2Status
 from pythonfmu.fmi2slave import Fmi2Slave
 
@@ -41,6 +43,15 @@ from .ports import TYPES, Port, PortError, PortTable
 
 _LARGEST = sys.float_info.max
 _PHASES = ("instantiated", "initialization", "stepping", "terminated")
+#: The native layer's header in front of the unit's bytes (native/loader.c, Header): magic,
+#: CRC, reserved, length, guid, start time, time, layer state, experiment set.
+_HEADER = struct.Struct("<8sIIQ64sddii")
+_HEADER_MAGIC = b"AEROFMU\x01"
+#: the phase (and whether a failure must be recorded) each state of the native layer
+#: allows (FMI 2.0, section 4.2.4; loader.c's enum): instantiated, initialisation mode,
+#: step complete, step failed, terminated; in state error any phase may have failed
+_LAYER_PHASES = {1: ("instantiated", False), 2: ("initialization", False), 4: ("stepping", False),
+                 8: ("stepping", True), 16: ("terminated", False), 32: (None, False)}
 
 
 class StepError(Exception):
@@ -139,8 +150,10 @@ class UnitSlave(Fmi2Slave):
 
     def restored(self) -> None:
         """Called after an FMU state was set while stepping: rebuild what the unit derives
-        from parameters and does not keep in ``state_attributes`` (the state may come
-        from an instance set up with other parameters)."""
+        from parameters and inputs and does not keep in ``state_attributes``, so the
+        instance continues exactly as the one that saved the state. The state may come from
+        an instance set up with other parameters or initial condition, and this instance
+        may never have been initialised (fmi2SetFMUstate before initialisation)."""
 
     def check(self) -> list[str]:
         """Problems with parameter combinations, checked before :meth:`setup`."""
@@ -398,33 +411,95 @@ class UnitSlave(Fmi2Slave):
 
     @classmethod
     def _fmu_state_to_bytes(cls, state):
+        """The state's bytes; a state that is not valid as a NUL byte and the reason, which
+        the native layer logs when it checks a state it read (an error in this call could
+        not be reported: the wrapper's call has no instance to log through)."""
         try:
             if isinstance(state, _InvalidState):
                 raise state_codec.StateError(state.reason)
             return state_codec.dumps(state, cls.fmu_guid)
         except Exception as exc:
-            return state_codec.dumps({"invalid": f"serialisation failed: {exc}"}, cls.fmu_guid)
+            return b"\0" + str(exc).encode("utf-8", "replace")
 
     @classmethod
     def _fmu_state_from_bytes(cls, data):
+        """A state read from bytes, its content checked like any input: the structure,
+        every port's type, finiteness and range, the phase (against the native layer's
+        header, which linux64 passes in front), finite numbers in the unit's attributes."""
         try:
+            data = bytes(data)
+            layer = None
+            if data[:8] == _HEADER_MAGIC:
+                layer = _HEADER.unpack_from(data)[-2]
+                data = data[_HEADER.size:]
             state = state_codec.loads(data, cls.fmu_guid)
-            if "invalid" in state:
-                return _InvalidState(state["invalid"])
-            if set(state) != {"ports", "internal", "phase", "failure"} or \
-                    set(state["ports"]) != {p.name for p in cls.ports} or \
-                    set(state["internal"]) != set(cls.state_attributes) or \
-                    state["phase"] not in _PHASES:
-                raise state_codec.StateError("state does not match this FMU's variables")
+            problem = cls._state_problem(state, layer)
+            if problem:
+                raise state_codec.StateError(problem)
             return state
         except Exception as exc:
-            return _InvalidState(f"deserialisation failed: {exc}")
+            return _InvalidState(f"the state's content is not valid: {exc}")
+
+    @classmethod
+    def _state_problem(cls, state, layer) -> str | None:
+        """What makes ``state`` no state this FMU can be in (None: nothing)."""
+        if not isinstance(state, dict) or set(state) != {"ports", "internal", "phase", "failure"} or \
+                not isinstance(state["ports"], dict) or not isinstance(state["internal"], dict) or \
+                set(state["ports"]) != {p.name for p in cls.ports} or \
+                set(state["internal"]) != set(cls.state_attributes):
+            return "it does not match this FMU's variables"
+        phase, failure = state["phase"], state["failure"]
+        if phase not in _PHASES or not (failure is None or isinstance(failure, str)):
+            return f"phase {phase!r} or failure {failure!r} is invalid"
+        if layer is not None:
+            expected, failed = _LAYER_PHASES.get(layer, ("(invalid)", False))
+            if (expected is not None and phase != expected) or (failed and failure is None):
+                return f"phase {phase!r} contradicts the FMU state's header (layer state {layer})"
+        for port in cls.ports:
+            problem = _port_value_problem(port, state["ports"][port.name], failure is not None)
+            if problem:
+                return problem
+        if failure is None and not _all_finite(state["internal"]):
+            return "an internal value is not finite"
+        return None
 
     # ------------------------------------------------------------------ model description
     def to_xml(self, model_options=None):
         """The modelDescription as an Element (what pythonfmu's own builder would write)."""
         from .model_description import model_description_element
         return model_description_element(type(self), guid=self.fmu_guid or str(self.guid))
+
+
+def _port_value_problem(port: Port, value, failed: bool) -> str | None:
+    """Why ``value`` cannot be ``port``'s in a state (None: it can). Inputs and parameters
+    hold only values their setters accept; outputs are finite unless the state recorded a
+    failure (a failed step may have left them so)."""
+    kind = port.type
+    if kind == "Boolean":
+        good = isinstance(value, (bool, int)) and value in (0, 1)
+    elif kind == "String":
+        good = isinstance(value, str)
+    else:
+        good = isinstance(value, (int, float)) and not isinstance(value, bool) and \
+            (kind == "Real" or isinstance(value, int))
+        if good and (port.causality != "output" or not failed):
+            good = math.isfinite(value)
+        if good and port.causality != "output":
+            good = (port.min is None or value >= port.min) and (port.max is None or value <= port.max)
+    return None if good else f"{port.causality} '{port.name}' ({kind}) cannot hold {value!r}"
+
+
+def _all_finite(value) -> bool:
+    """Every number in a state tree (dicts, lists, tuples, arrays) is finite."""
+    if isinstance(value, float):
+        return math.isfinite(value)
+    if isinstance(value, dict):
+        return all(_all_finite(v) for v in value.values())
+    if isinstance(value, (list, tuple)):
+        return all(_all_finite(v) for v in value)
+    if isinstance(value, np.ndarray) and value.dtype.kind == "f":
+        return bool(np.isfinite(value).all())
+    return True
 
 
 def _build_lookups(ports: PortTable) -> dict:

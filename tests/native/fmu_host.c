@@ -6,7 +6,11 @@
  *     with "keep" it exits without terminating, freeing or unloading the FMU;
  *   fmu_host UNZIP_DIR MODEL_IDENTIFIER GUID conformance STEP_SIZE INPUT_VR OUTPUT_VR FIXED_VR
  *     makes calls the FMI 2.0 standard forbids or allows and prints "check status" for each
- *     (status -1: fmi2Instantiate returned NULL); FIXED_VR is a fixed Real parameter or -1.
+ *     (status -1: fmi2Instantiate returned NULL); FIXED_VR is a fixed Real parameter or -1;
+ *   fmu_host UNZIP_DIR MODEL_IDENTIFIER GUID second STEP_SIZE VR LOCATION
+ *     instantiates and initialises the FMU, then instantiates it a second time with the
+ *     resourceLocation LOCATION ("NULL": a NULL pointer), prints "second 0" (an instance)
+ *     or "second -1" (NULL), steps the first instance and prints "first-steps STATUS".
  */
 #include <dlfcn.h>
 #include <math.h>
@@ -52,6 +56,24 @@ int main(int argc, char **argv)
     LOAD(fmi2ExitInitializationMode) LOAD(fmi2DoStep) LOAD(fmi2GetReal) LOAD(fmi2Terminate)
     LOAD(fmi2FreeInstance)
     fmi2CallbackFunctions callbacks = {logger, calloc, free, NULL, NULL};
+    if (strcmp(argv[4], "second") == 0) {
+        if (argc != 8) return 2;
+        fmi2Component first = fmi2Instantiate_("first", fmi2CoSimulation, argv[3], resources, &callbacks,
+                                               fmi2False, fmi2True);
+        if (!first || fmi2SetupExperiment_(first, fmi2False, 0.0, 0.0, fmi2False, 0.0) > fmi2Warning ||
+            fmi2EnterInitializationMode_(first) > fmi2Warning || fmi2ExitInitializationMode_(first) > fmi2Warning)
+            return 4;
+        const char *location = strcmp(argv[7], "NULL") == 0 ? NULL : argv[7];
+        fmi2Component second = fmi2Instantiate_("second", fmi2CoSimulation, argv[3], location, &callbacks,
+                                                fmi2False, fmi2True);
+        printf("second %d\n", second ? 0 : -1);
+        if (second) fmi2FreeInstance_(second);
+        printf("first-steps %d\n", (int)fmi2DoStep_(first, 0.0, atof(argv[5]), fmi2True));
+        fmi2Terminate_(first);
+        fmi2FreeInstance_(first);
+        printf("done\n");
+        return 0;
+    }
     if (strcmp(argv[4], "conformance") == 0) {
         if (argc != 9) return 2;
         LOAD(fmi2SetReal) LOAD(fmi2GetInteger) LOAD(fmi2GetFMUstate) LOAD(fmi2SetFMUstate)

@@ -19,8 +19,13 @@
  *     when the unit logged an error (refused inputs, a failed computation, outputs not
  *     finite, too much work in one step), fmi2Discard (state step failed) when it logged
  *     only a discard (the physics cannot go on, e.g. ground impact);
+ *   - every component and FMU state records the FMU (library) that made it: another
+ *     aerofmu FMU's objects, loaded in the same process, are refused by every entry point;
+ *   - every fmi2Instantiate checks its own resourceLocation (a file URI of a folder whose
+ *     variable table names this FMU's guid) before the wrapper sees it;
  *   - FMU states carry this layer's part (time, state) beside the unit's, and serialised
  *     states a header (magic, guid, length, CRC-32) checked before the unit sees them;
+ *     the unit then checks their content (slave.py) and a refused one answers fmi2Error;
  *   - every message reaches the host's logger with `%` escaped; the wrapper itself always
  *     logs, and this layer applies the host's fmi2SetDebugLogging (errors always pass).
  *
@@ -59,6 +64,25 @@ static struct {
 } model;
 
 static pthread_mutex_t table_lock = PTHREAD_MUTEX_INITIALIZER;
+
+/* The guid a resources folder's variable table names, into `guid` (64 bytes); 0 with `why`
+   when the folder has no readable table naming one. */
+static int table_guid(const char *resources, char *guid, char *why, size_t size)
+{
+    char file[PATH_MAX], line[512];
+    snprintf(file, sizeof file, "%s/aerofmu_variables.txt", resources);
+    FILE *f = fopen(file, "r");
+    if (!f) {
+        snprintf(why, size, "cannot read %s (resourceLocation must name this FMU's resources folder)", file);
+        return 0;
+    }
+    guid[0] = 0;
+    while (!guid[0] && fgets(line, sizeof line, f))
+        if (strncmp(line, "guid ", 5) == 0) sscanf(line + 5, "%63s", guid);
+    fclose(f);
+    if (!guid[0]) snprintf(why, size, "%s names no guid", file);
+    return guid[0] != 0;
+}
 
 static int load_table(const char *resources, char *why, size_t size)
 {
@@ -150,11 +174,19 @@ static const char *state_name(int state)
     }
 }
 
-#define MAGIC 0x61657266u  /* "aerf" */
-#define STATE_MAGIC 0x61657273u
+/* Every FMU library of aerofmu has these magic numbers (bumped when the layouts below
+   change), so an object's owner says whose it is: the address of the owning library's
+   variable table, which differs between any two FMUs loaded in one process. */
+#define MAGIC 0x61657202u
+#define STATE_MAGIC 0x61657302u
+typedef struct {
+    int loaded;
+    char guid[64];
+} Identity;   /* the start of every library's `model` */
 
 typedef struct {
     unsigned magic;
+    const Identity *owner;  /* the FMU whose instance this is (&model of its library) */
     fmi2Component inner;
     int state;
     int experiment_set;   /* fmi2SetupExperiment was called (once per life cycle) */
@@ -231,11 +263,22 @@ static void relay(fmi2ComponentEnvironment environment, fmi2String name, fmi2Sta
     free(text);
 }
 
-/* the instance behind a component, at the start of a call; NULL when it is none */
-static Instance *instance_of(fmi2Component c)
+#define OWN ((const Identity *)&model)
+
+/* the instance behind a component, at the start of a call; NULL when it is none of this
+   FMU's: another aerofmu FMU's instance is told so through its own logger, untouched */
+static Instance *instance_of(fmi2Component c, const char *function)
 {
     Instance *in = (Instance *)c;
     if (!in || in->magic != MAGIC) return NULL;
+    if (in->owner != OWN) {
+        char text[512];
+        Instance quiet = *in;  /* a copy: the foreign instance is not changed */
+        snprintf(text, sizeof text, "%s: the component is an instance of FMU %s, not of this FMU %s; "
+                 "nothing was done", function, in->owner->guid, model.guid);
+        emit(&quiet, fmi2Error, "logStatusError", text);
+        return NULL;
+    }
     in->refusals = 0;
     return in;
 }
@@ -252,7 +295,7 @@ static int allowed(Instance *in, const char *function, int states)
 
 /* Begin a function: the instance, in a state that allows the call. */
 #define ENTER(NAME, STATES)                                    \
-    Instance *in = instance_of(c);                             \
+    Instance *in = instance_of(c, #NAME);                      \
     if (!in) return fmi2Error;                                 \
     if (!allowed(in, #NAME, STATES)) return fmi2Error;         \
     NAME##TYPE *wrapped = WRAPPED(NAME);                       \
@@ -278,8 +321,10 @@ static fmi2Status outcome(Instance *in, fmi2Status returned)
 FMI2_Export const char *fmi2GetTypesPlatform(void) { return fmi2TypesPlatform; }
 FMI2_Export const char *fmi2GetVersion(void) { return fmi2Version; }
 
-/* "file:///a%20b/resources" -> "/a b/resources" (only %XX escapes are decoded) */
-static void uri_to_path(const char *uri, char *path, size_t size)
+/* "file:///a%20b/resources" -> "/a b/resources" (only %XX escapes are decoded); 0 when
+   `uri` is no file URI of an absolute path (FMI 2.0, section 2.1.5: resourceLocation is
+   a URI of the unzipped FMU's resources folder, and this FMU reads it as a local folder) */
+static int uri_to_path(const char *uri, char *path, size_t size)
 {
     const char *p = uri;
     size_t n = 0;
@@ -288,7 +333,10 @@ static void uri_to_path(const char *uri, char *path, size_t size)
         if (strncmp(p, "localhost/", 10) == 0) p += 9;
     } else if (strncmp(p, "file:/", 6) == 0) {
         p += 5;
+    } else {
+        return 0;
     }
+    if (*p != '/') return 0;
     while (*p && n + 1 < size) {
         if (p[0] == '%' && p[1] && p[2]) {
             char hex[3] = {p[1], p[2], 0};
@@ -299,6 +347,7 @@ static void uri_to_path(const char *uri, char *path, size_t size)
         }
     }
     path[n] = 0;
+    return 1;
 }
 
 /* Instantiation failed before there is an instance: tell the host's logger and stderr
@@ -320,8 +369,7 @@ FMI2_Export fmi2Component fmi2Instantiate(fmi2String name, fmi2Type type, fmi2St
                                           const fmi2CallbackFunctions *callbacks,
                                           fmi2Boolean visible, fmi2Boolean loggingOn)
 {
-    char resources[PATH_MAX], why[4096] = "";
-    uri_to_path(resourceLocation ? resourceLocation : "", resources, sizeof resources);
+    char resources[PATH_MAX], why[4096] = "", location[PATH_MAX + 8], found[64];
     if (!name || !*name) {
         refuse_instance(callbacks, name, "the instance name is empty", loggingOn);
         return NULL;
@@ -330,10 +378,25 @@ FMI2_Export fmi2Component fmi2Instantiate(fmi2String name, fmi2Type type, fmi2St
         refuse_instance(callbacks, name, "this FMU supports co-simulation only", loggingOn);
         return NULL;
     }
-    if (!load_table(resources, why, sizeof why)) {
+    /* every instantiation checks its own location: the wrapper loads the Python class it
+       finds there (and crashed on a NULL, empty, missing or unrelated one) */
+    if (!resourceLocation || !uri_to_path(resourceLocation, resources, sizeof resources)) {
+        snprintf(why, sizeof why, "resourceLocation %s%s%s is not a file:// URI of a folder (FMI 2.0, section 2.1.5)",
+                 resourceLocation ? "'" : "", resourceLocation ? resourceLocation : "NULL", resourceLocation ? "'" : "");
         refuse_instance(callbacks, name, why, loggingOn);
         return NULL;
     }
+    if (!load_table(resources, why, sizeof why) || !table_guid(resources, found, why, sizeof why)) {
+        refuse_instance(callbacks, name, why, loggingOn);
+        return NULL;
+    }
+    if (strcmp(found, model.guid) != 0) {
+        snprintf(why, sizeof why, "resourceLocation %s holds the resources of FMU %s, not of this FMU %s",
+                 resourceLocation, found, model.guid);
+        refuse_instance(callbacks, name, why, loggingOn);
+        return NULL;
+    }
+    snprintf(location, sizeof location, "file://%s", resources);  /* the form the wrapper reads */
     if (!guid || strcmp(guid, model.guid) != 0) {
         snprintf(why, sizeof why, "guid %s is not this FMU's guid %s", guid ? guid : "(null)", model.guid);
         refuse_instance(callbacks, name, why, loggingOn);
@@ -351,6 +414,7 @@ FMI2_Export fmi2Component fmi2Instantiate(fmi2String name, fmi2Type type, fmi2St
         return NULL;
     }
     in->magic = MAGIC;
+    in->owner = OWN;
     in->state = INSTANTIATED;
     in->logging_on = loggingOn != fmi2False;
     if (callbacks) in->host = *callbacks;
@@ -358,7 +422,7 @@ FMI2_Export fmi2Component fmi2Instantiate(fmi2String name, fmi2Type type, fmi2St
     in->relay.logger = relay;
     in->relay.componentEnvironment = in;
     /* the wrapper always logs; this layer filters (fmi2SetDebugLogging is not forwarded) */
-    in->inner = wrapped(name, type, guid, resourceLocation, &in->relay, visible, fmi2True);
+    in->inner = wrapped(name, type, guid, location, &in->relay, visible, fmi2True);
     if (!in->inner || in->worst >= fmi2Error) {
         if (in->inner) {
             fmi2FreeInstanceTYPE *release = WRAPPED(fmi2FreeInstance);
@@ -375,7 +439,7 @@ FMI2_Export fmi2Component fmi2Instantiate(fmi2String name, fmi2Type type, fmi2St
 
 FMI2_Export void fmi2FreeInstance(fmi2Component c)
 {
-    Instance *in = instance_of(c);
+    Instance *in = instance_of(c, "fmi2FreeInstance");
     if (!in) return;
     fmi2FreeInstanceTYPE *wrapped = WRAPPED(fmi2FreeInstance);
     /* after fmi2Fatal the wrapper's instance is gone or broken: never call it again
@@ -388,7 +452,7 @@ FMI2_Export void fmi2FreeInstance(fmi2Component c)
 
 FMI2_Export fmi2Status fmi2SetDebugLogging(fmi2Component c, fmi2Boolean on, size_t n, const fmi2String categories[])
 {
-    Instance *in = instance_of(c);
+    Instance *in = instance_of(c, "fmi2SetDebugLogging");
     if (!in || !allowed(in, "fmi2SetDebugLogging", NOT_FATAL)) return fmi2Error;
     unsigned selected = 0;
     for (size_t i = 0; i < n; i++) {
@@ -640,8 +704,11 @@ FMI2_Export fmi2Status fmi2DoStep(fmi2Component c, fmi2Real t, fmi2Real h, fmi2B
                  number(h, shown_h, sizeof shown_h));
         return fmi2Error;
     }
-    /* the master's clock and the FMU's agree to rounding (k h against a sum of h) */
-    if (fabs(t - in->time) > 1e-9 * fmax(fabs(in->time), h)) {
+    /* FMI 2.0, section 4.2.2: the step starts at the FMU's time (the last communication
+       point plus its step). The master's clock and the FMU's agree to rounding (start +
+       k h against a sum of steps), relative to the times involved, never to the step:
+       a huge step must not make a wrong communication point acceptable. */
+    if (fabs(t - in->time) > 1e-9 * fmax(fabs(in->time), fabs(in->start_time))) {
         complain(in, fmi2Error, "fmi2DoStep: communication point %s s differs from the FMU's time %s s",
                  number(t, shown_t, sizeof shown_t), number(in->time, shown_time, sizeof shown_time));
         return fmi2Error;
@@ -665,7 +732,7 @@ FMI2_Export fmi2Status fmi2DoStep(fmi2Component c, fmi2Real t, fmi2Real h, fmi2B
 
 FMI2_Export fmi2Status fmi2CancelStep(fmi2Component c)
 {
-    Instance *in = instance_of(c);
+    Instance *in = instance_of(c, "fmi2CancelStep");
     if (!in) return fmi2Error;
     complain(in, fmi2Error, "fmi2CancelStep: doStep never returns fmi2Pending here (canRunAsynchronuously is false)");
     return fmi2Error;
@@ -673,7 +740,7 @@ FMI2_Export fmi2Status fmi2CancelStep(fmi2Component c)
 
 FMI2_Export fmi2Status fmi2GetStatus(fmi2Component c, const fmi2StatusKind k, fmi2Status *v)
 {
-    Instance *in = instance_of(c);
+    Instance *in = instance_of(c, "fmi2GetStatus");
     (void)v;
     if (!in) return fmi2Error;
     complain(in, fmi2Discard, "fmi2GetStatus: status kind %d is not provided (no asynchronous steps)", (int)k);
@@ -682,7 +749,7 @@ FMI2_Export fmi2Status fmi2GetStatus(fmi2Component c, const fmi2StatusKind k, fm
 
 FMI2_Export fmi2Status fmi2GetRealStatus(fmi2Component c, const fmi2StatusKind k, fmi2Real *v)
 {
-    Instance *in = instance_of(c);
+    Instance *in = instance_of(c, "fmi2GetRealStatus");
     if (!in || !allowed(in, "fmi2GetRealStatus", STEP_COMPLETE | STEP_FAILED | TERMINATED)) return fmi2Error;
     if (k == fmi2LastSuccessfulTime && v) {
         *v = in->time;
@@ -694,7 +761,7 @@ FMI2_Export fmi2Status fmi2GetRealStatus(fmi2Component c, const fmi2StatusKind k
 
 FMI2_Export fmi2Status fmi2GetBooleanStatus(fmi2Component c, const fmi2StatusKind k, fmi2Boolean *v)
 {
-    Instance *in = instance_of(c);
+    Instance *in = instance_of(c, "fmi2GetBooleanStatus");
     if (!in || !allowed(in, "fmi2GetBooleanStatus", STEP_COMPLETE | STEP_FAILED | TERMINATED)) return fmi2Error;
     if (k == fmi2Terminated && v) {
         *v = in->state == STEP_FAILED ? fmi2True : fmi2False;  /* a discarded step ends the run */
@@ -706,7 +773,7 @@ FMI2_Export fmi2Status fmi2GetBooleanStatus(fmi2Component c, const fmi2StatusKin
 
 FMI2_Export fmi2Status fmi2GetIntegerStatus(fmi2Component c, const fmi2StatusKind k, fmi2Integer *v)
 {
-    Instance *in = instance_of(c);
+    Instance *in = instance_of(c, "fmi2GetIntegerStatus");
     (void)v;
     if (!in) return fmi2Error;
     complain(in, fmi2Discard, "fmi2GetIntegerStatus: status kind %d is not provided", (int)k);
@@ -715,7 +782,7 @@ FMI2_Export fmi2Status fmi2GetIntegerStatus(fmi2Component c, const fmi2StatusKin
 
 FMI2_Export fmi2Status fmi2GetStringStatus(fmi2Component c, const fmi2StatusKind k, fmi2String *v)
 {
-    Instance *in = instance_of(c);
+    Instance *in = instance_of(c, "fmi2GetStringStatus");
     (void)v;
     if (!in) return fmi2Error;
     complain(in, fmi2Discard, "fmi2GetStringStatus: status kind %d is not provided", (int)k);
@@ -726,7 +793,7 @@ FMI2_Export fmi2Status fmi2GetDirectionalDerivative(fmi2Component c, const fmi2V
                                                     const fmi2ValueReference z[], size_t nz,
                                                     const fmi2Real dv[], fmi2Real dz[])
 {
-    Instance *in = instance_of(c);
+    Instance *in = instance_of(c, "fmi2GetDirectionalDerivative");
     (void)u, (void)nu, (void)z, (void)nz, (void)dv, (void)dz;
     if (!in) return fmi2Error;
     complain(in, fmi2Error, "fmi2GetDirectionalDerivative: not provided (providesDirectionalDerivative is false)");
@@ -736,7 +803,7 @@ FMI2_Export fmi2Status fmi2GetDirectionalDerivative(fmi2Component c, const fmi2V
 FMI2_Export fmi2Status fmi2SetRealInputDerivatives(fmi2Component c, const fmi2ValueReference vr[], size_t n,
                                                    const fmi2Integer order[], const fmi2Real value[])
 {
-    Instance *in = instance_of(c);
+    Instance *in = instance_of(c, "fmi2SetRealInputDerivatives");
     (void)vr, (void)n, (void)order, (void)value;
     if (!in) return fmi2Error;
     complain(in, fmi2Error, "fmi2SetRealInputDerivatives: not provided (canInterpolateInputs is false)");
@@ -746,7 +813,7 @@ FMI2_Export fmi2Status fmi2SetRealInputDerivatives(fmi2Component c, const fmi2Va
 FMI2_Export fmi2Status fmi2GetRealOutputDerivatives(fmi2Component c, const fmi2ValueReference vr[], size_t n,
                                                     const fmi2Integer order[], fmi2Real value[])
 {
-    Instance *in = instance_of(c);
+    Instance *in = instance_of(c, "fmi2GetRealOutputDerivatives");
     (void)vr, (void)n, (void)order, (void)value;
     if (!in) return fmi2Error;
     complain(in, fmi2Error, "fmi2GetRealOutputDerivatives: not provided (maxOutputDerivativeOrder is 0)");
@@ -757,15 +824,24 @@ FMI2_Export fmi2Status fmi2GetRealOutputDerivatives(fmi2Component c, const fmi2V
 
 typedef struct {
     unsigned magic;
+    const Identity *owner;   /* the FMU whose state this is */
     fmi2FMUstate inner;
     int state, experiment_set;
     double start_time, time;
 } Saved;
 
-static Saved *saved_of(fmi2FMUstate s)
+/* the state behind `s` when it is one of this FMU's; else NULL after a message saying
+   whose it is (another aerofmu FMU's states are refused untouched) */
+static Saved *saved_of(Instance *in, const char *function, fmi2FMUstate s)
 {
     Saved *saved = (Saved *)s;
-    return saved && saved->magic == STATE_MAGIC ? saved : NULL;
+    if (saved && saved->magic == STATE_MAGIC && saved->owner == OWN) return saved;
+    if (saved && saved->magic == STATE_MAGIC)
+        complain(in, fmi2Error, "%s: the FMU state is a state of FMU %s, not of this FMU %s; nothing was done",
+                 function, saved->owner->guid, model.guid);
+    else
+        complain(in, fmi2Error, "%s: not a state of this FMU (NULL, freed or foreign); nothing was done", function);
+    return NULL;
 }
 
 FMI2_Export fmi2Status fmi2GetFMUstate(fmi2Component c, fmi2FMUstate *s)
@@ -775,11 +851,8 @@ FMI2_Export fmi2Status fmi2GetFMUstate(fmi2Component c, fmi2FMUstate *s)
         complain(in, fmi2Error, "fmi2GetFMUstate: NULL state pointer");
         return fmi2Error;
     }
-    Saved *saved = *s ? saved_of(*s) : NULL;
-    if (*s && !saved) {
-        complain(in, fmi2Error, "fmi2GetFMUstate: the state to overwrite is not a state of this FMU");
-        return fmi2Error;
-    }
+    Saved *saved = *s ? saved_of(in, "fmi2GetFMUstate", *s) : NULL;
+    if (*s && !saved) return fmi2Error;
     int fresh = !saved;
     if (fresh && !(saved = calloc(1, sizeof *saved))) {
         complain(in, fmi2Error, "fmi2GetFMUstate: out of memory");
@@ -798,6 +871,7 @@ FMI2_Export fmi2Status fmi2GetFMUstate(fmi2Component c, fmi2FMUstate *s)
         return status;
     }
     saved->magic = STATE_MAGIC;
+    saved->owner = OWN;
     saved->state = in->state;
     saved->experiment_set = in->experiment_set;
     saved->start_time = in->start_time;
@@ -809,11 +883,8 @@ FMI2_Export fmi2Status fmi2GetFMUstate(fmi2Component c, fmi2FMUstate *s)
 FMI2_Export fmi2Status fmi2SetFMUstate(fmi2Component c, fmi2FMUstate s)
 {
     ENTER(fmi2SetFMUstate, NOT_FATAL);
-    Saved *saved = saved_of(s);
-    if (!saved) {
-        complain(in, fmi2Error, "fmi2SetFMUstate: not a state of this FMU (NULL, freed or foreign)");
-        return fmi2Error;
-    }
+    Saved *saved = saved_of(in, "fmi2SetFMUstate", s);
+    if (!saved) return fmi2Error;
     fmi2Status status = outcome(in, wrapped(in->inner, saved->inner));
     if (status <= fmi2Warning) {
         in->state = saved->state;
@@ -830,11 +901,8 @@ FMI2_Export fmi2Status fmi2FreeFMUstate(fmi2Component c, fmi2FMUstate *s)
 {
     ENTER(fmi2FreeFMUstate, NOT_FATAL);
     if (!s || !*s) return fmi2OK;
-    Saved *saved = saved_of(*s);
-    if (!saved) {
-        complain(in, fmi2Error, "fmi2FreeFMUstate: not a state of this FMU");
-        return fmi2Error;
-    }
+    Saved *saved = saved_of(in, "fmi2FreeFMUstate", *s);
+    if (!saved) return fmi2Error;
     fmi2Status status = saved->inner ? outcome(in, wrapped(in->inner, &saved->inner)) : fmi2OK;
     saved->magic = 0;
     free(saved);
@@ -869,9 +937,10 @@ static uint32_t crc32_of(const unsigned char *data, size_t n)
 FMI2_Export fmi2Status fmi2SerializedFMUstateSize(fmi2Component c, fmi2FMUstate s, size_t *size)
 {
     ENTER(fmi2SerializedFMUstateSize, NOT_FATAL);
-    Saved *saved = saved_of(s);
-    if (!saved || !size) {
-        complain(in, fmi2Error, "fmi2SerializedFMUstateSize: not a state of this FMU, or NULL size");
+    Saved *saved = saved_of(in, "fmi2SerializedFMUstateSize", s);
+    if (!saved) return fmi2Error;
+    if (!size) {
+        complain(in, fmi2Error, "fmi2SerializedFMUstateSize: NULL size");
         return fmi2Error;
     }
     size_t inner = 0;
@@ -883,12 +952,13 @@ FMI2_Export fmi2Status fmi2SerializedFMUstateSize(fmi2Component c, fmi2FMUstate 
 FMI2_Export fmi2Status fmi2SerializeFMUstate(fmi2Component c, fmi2FMUstate s, fmi2Byte bytes[], size_t size)
 {
     ENTER(fmi2SerializeFMUstate, NOT_FATAL);
-    Saved *saved = saved_of(s);
+    Saved *saved = saved_of(in, "fmi2SerializeFMUstate", s);
+    if (!saved) return fmi2Error;
     fmi2SerializedFMUstateSizeTYPE *measure = WRAPPED(fmi2SerializedFMUstateSize);
     size_t inner = 0;
-    if (!saved || !bytes || !measure || measure(in->inner, saved->inner, &inner) > fmi2Warning ||
+    if (!bytes || !measure || measure(in->inner, saved->inner, &inner) > fmi2Warning ||
         size != sizeof(Header) + inner) {
-        complain(in, fmi2Error, "fmi2SerializeFMUstate: not a state of this FMU, or a buffer of %zu bytes where "
+        complain(in, fmi2Error, "fmi2SerializeFMUstate: a buffer of %zu bytes where "
                  "fmi2SerializedFMUstateSize says %zu", size, sizeof(Header) + inner);
         return fmi2Error;
     }
@@ -908,6 +978,26 @@ FMI2_Export fmi2Status fmi2SerializeFMUstate(fmi2Component c, fmi2FMUstate s, fm
     uint32_t crc = crc32_of((const unsigned char *)bytes + CRC_START, size - CRC_START);
     memcpy(bytes + offsetof(Header, crc), &crc, sizeof crc);
     return status;
+}
+
+/* Whether the unit found the content of the bytes it read valid. It never fails a read
+   (the wrapper cannot refuse one): a content it refused serialises as a NUL byte and the
+   reason (slave.py), which is logged here; the read then answers fmi2Error. */
+static int valid_content(Instance *in, fmi2FMUstate inner)
+{
+    fmi2SerializedFMUstateSizeTYPE *measure = WRAPPED(fmi2SerializedFMUstateSize);
+    fmi2SerializeFMUstateTYPE *serialize = WRAPPED(fmi2SerializeFMUstate);
+    size_t size = 0;
+    if (!measure || !serialize || measure(in->inner, inner, &size) > fmi2Warning || size == 0) return 0;
+    char *bytes = malloc(size + 1);
+    if (!bytes) return 0;
+    int valid = serialize(in->inner, inner, bytes, size) <= fmi2Warning && bytes[0] != 0;
+    if (!valid && bytes[0] == 0) {
+        bytes[size] = 0;
+        complain(in, fmi2Error, "fmi2DeSerializeFMUstate: %s; nothing was restored", bytes + 1);
+    }
+    free(bytes);
+    return valid;
 }
 
 FMI2_Export fmi2Status fmi2DeSerializeFMUstate(fmi2Component c, const fmi2Byte bytes[], size_t size, fmi2FMUstate *s)
@@ -933,29 +1023,28 @@ FMI2_Export fmi2Status fmi2DeSerializeFMUstate(fmi2Component c, const fmi2Byte b
         complain(in, fmi2Error, "fmi2DeSerializeFMUstate: the %zu bytes are %s; nothing was restored", size, problem);
         return fmi2Error;
     }
-    Saved *saved = *s ? saved_of(*s) : NULL;
-    if (*s && !saved) {
-        complain(in, fmi2Error, "fmi2DeSerializeFMUstate: the state to overwrite is not a state of this FMU");
-        return fmi2Error;
+    Saved *saved = *s ? saved_of(in, "fmi2DeSerializeFMUstate", *s) : NULL;
+    if (*s && !saved) return fmi2Error;
+    /* the unit reads the whole bytes (it checks its content against the header's state)
+       into a new state; only when that is valid does it replace the one to overwrite */
+    fmi2FMUstate inner = NULL;
+    fmi2Status status = outcome(in, wrapped(in->inner, bytes, size, &inner));
+    if (status <= fmi2Warning && !valid_content(in, inner)) status = fmi2Error;
+    fmi2FreeFMUstateTYPE *release = WRAPPED(fmi2FreeFMUstate);
+    if (status > fmi2Warning) {
+        if (inner && release && status != fmi2Fatal) release(in->inner, &inner);
+        return status;
     }
     int fresh = !saved;
     if (fresh && !(saved = calloc(1, sizeof *saved))) {
+        if (release) release(in->inner, &inner);
         complain(in, fmi2Error, "fmi2DeSerializeFMUstate: out of memory");
         return fmi2Error;
     }
-    if (saved->inner) {
-        fmi2FreeFMUstateTYPE *release = WRAPPED(fmi2FreeFMUstate);
-        if (release) release(in->inner, &saved->inner);
-        saved->inner = NULL;
-    }
-    fmi2Status status = outcome(in, wrapped(in->inner, bytes + sizeof header, size - sizeof header, &saved->inner));
-    if (status > fmi2Warning) {
-        saved->magic = 0;
-        free(saved);
-        if (!fresh) *s = NULL;
-        return status;
-    }
+    if (saved->inner && release) release(in->inner, &saved->inner);
+    saved->inner = inner;
     saved->magic = STATE_MAGIC;
+    saved->owner = OWN;
     saved->state = header.state;
     saved->experiment_set = header.experiment_set;
     saved->start_time = header.start_time;
