@@ -3,20 +3,27 @@
 Each call's status is checked against a model of what FMI 2.0 requires, written here from
 the standard (section 4.2.4: which calls each state allows, what may be set in which
 state; section 2.1.7: variables' bounds) and the modelDescription alone: a call the state
-does not allow, a bad value, an unknown reference or bad doStep arguments must answer
-fmi2Error and change nothing; an allowed doStep may answer OK (then every output is
-finite), discard or error (a failed unit), never fatal. Bounded: a few dozen sequences per
-FMU, a few seconds each.
+does not allow, a bad value, an unknown reference or bad doStep arguments (also a wrong
+communication point with a huge step), another FMU's component or state, or a serialised
+state whose content is not valid under a good checksum must answer fmi2Error and change
+nothing; a saved state restores in every state but fatal (also before initialisation); an
+allowed doStep may answer OK (then every output is finite), discard or error (a failed
+unit), never fatal. Bounded: a few dozen sequences per FMU, a few seconds each.
 """
 
 from __future__ import annotations
 
 import itertools
+import json
 import math
+import struct
+import zlib
+from ctypes import byref
 from pathlib import Path
 
 import pytest
 from fmpy.fmi1 import FMICallException
+from fmpy.fmi2 import fmi2Boolean, fmi2FMUstate
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
@@ -33,7 +40,9 @@ ALLOWED = {  # FMI 2.0, section 4.2.4, co-simulation (no asynchronous steps)
     "setup": {"instantiated"}, "enter": {"instantiated"}, "exit": {"initialization"},
     "terminate": {"step complete", "step failed"}, "reset": NOT_FATAL, "get": READABLE,
     "set": SETTABLE, "step": {"step complete"}, "save": NOT_FATAL, "restore": NOT_FATAL,
+    "crafted": NOT_FATAL, "foreign": NOT_FATAL,
 }
+HEADER = struct.Struct("<8sIIQ64sddii")   # native/loader.c, Header
 
 
 def may_set(variable, state: str) -> bool:
@@ -88,6 +97,40 @@ def unzipped(built, tmp_path_factory):
     return get
 
 
+@pytest.fixture(scope="module")
+def other_fmu(built, tmp_path_factory):
+    """An initialised instance of another FMU and a state of it, both in this process."""
+    made = {}
+
+    def get(name: str):
+        other = "StubEngine" if name == "Oscillator" else "Oscillator"
+        if other not in made:
+            instance = FmuInstance(built(other), f"other{next(_names)}",
+                                   unzip_dir=extract(built(other), tmp_path_factory.mktemp(other)))
+            instance.initialize()
+            made[other] = (instance, instance.slave.getFMUstate())
+        return made[other]
+
+    yield get
+    for instance, state in made.values():
+        instance.slave.freeFMUstate(state)
+        instance.free()
+
+
+def crafted(serialised: bytes) -> bytes:
+    """The state with its first port holding a list (no port's type) and the header made
+    consistent again (length, CRC): bytes only the unit's content check can refuse."""
+    fields = list(HEADER.unpack_from(serialised))
+    document = json.loads(serialised[HEADER.size:])
+    ports = document["state"]["ports"]
+    ports[next(iter(ports))] = ["not a value"]
+    body = json.dumps(document, separators=(",", ":")).encode()
+    fields[3] = HEADER.size + len(body)
+    data = bytearray(HEADER.pack(*fields) + body)
+    struct.pack_into("<I", data, 8, zlib.crc32(bytes(data[12:])))
+    return bytes(data)
+
+
 huge = st.sampled_from([1e308, -1e308, 1e300, -1e300, 1e30, -1e30, 5e-324])
 non_finite = st.sampled_from([math.nan, math.inf, -math.inf])
 
@@ -107,9 +150,9 @@ def operations(instance):
         st.just("set"), st.just(vr), st.one_of(near_start(vr), huge, non_finite, st.floats())))
     step = st.tuples(st.just("step"),
                      st.sampled_from([0.0, 0.0, 0.0, 0.0, h, -h, math.nan]),   # offset from the FMU's time
-                     st.sampled_from([h, h, h, h / 3, 0.0, -h, math.nan, math.inf, 1.0e6]))
+                     st.sampled_from([h, h, h, h / 3, 0.0, -h, math.nan, math.inf, 1.0e6, 1.0e9]))
     simple = st.sampled_from([("setup",), ("enter",), ("exit",), ("terminate",), ("reset",),
-                              ("save",), ("restore",)])
+                              ("save",), ("restore",), ("crafted",), ("foreign",)])
     get = st.tuples(st.just("get"), references)
     weighted = st.one_of(step, step, set_value, set_value, get, simple)
     # most sequences start by initialising; some stay in instantiated or initialisation mode
@@ -118,8 +161,9 @@ def operations(instance):
     return st.tuples(start, st.lists(weighted, min_size=5, max_size=30)).map(lambda p: p[0] + p[1])
 
 
-def apply(instance, model: Model, operation) -> None:
-    """Make one call; assert its status is what FMI 2.0 requires; advance the model."""
+def apply(instance, model: Model, operation, other=None) -> None:
+    """Make one call; assert its status is what FMI 2.0 requires; advance the model.
+    ``other``: (instance, state) of another FMU loaded in this process."""
     slave = instance.slave
     kind = operation[0]
     variables = instance.model_description.modelVariables
@@ -160,6 +204,19 @@ def apply(instance, model: Model, operation) -> None:
         else:
             model.state = "step failed" if status == DISCARD else "error"
         return
+    if kind == "foreign":   # refused in every state, changing nothing on either side
+        foreign, state = other
+        overwritten = fmi2FMUstate(state.value)
+        assert status_of(slave.fmi2SetFMUstate, slave.component, state) == ERROR
+        assert status_of(slave.fmi2FreeFMUstate, slave.component, byref(overwritten)) == ERROR
+        assert status_of(slave.fmi2DoStep, foreign.slave.component, 0.0, 1.0, fmi2Boolean(1)) == ERROR
+        assert overwritten.value == state.value
+        return
+    if kind == "crafted":
+        if allowed and model.saved is not None:
+            bad = crafted(bytes(slave.serializeFMUstate(model.saved[0])))
+            assert status_of(slave.deSerializeFMUstate, bad) == ERROR
+        return
     if not allowed:
         if kind == "save":
             with pytest.raises(FMICallException):
@@ -197,16 +254,13 @@ def apply(instance, model: Model, operation) -> None:
         state = slave.deSerializeFMUstate(slave.serializeFMUstate(state))
         model.saved = (state, model.state, model.time, model.experiment)
     elif kind == "restore" and model.saved is not None:
-        status = status_of(slave.setFMUstate, model.saved[0])
-        assert status in (OK, ERROR)
-        if status == OK:
-            _, model.state, model.time, model.experiment = model.saved
-        else:
-            model.state = "error"
+        # in every state but fatal, also before initialisation (FMI 2.0, section 4.2.4)
+        assert status_of(slave.setFMUstate, model.saved[0]) == OK, model.state
+        _, model.state, model.time, model.experiment = model.saved
 
 
 @pytest.mark.parametrize("name", sorted(ALL_UNITS))
-def test_random_call_sequences_get_the_statuses_fmi2_requires(built, unzipped, name):
+def test_random_call_sequences_get_the_statuses_fmi2_requires(built, unzipped, other_fmu, name):
     def fresh():
         return FmuInstance(built(name), f"fuzz{next(_names)}", unzip_dir=unzipped(name))
 
@@ -218,7 +272,7 @@ def test_random_call_sequences_get_the_statuses_fmi2_requires(built, unzipped, n
         model = Model()
         try:
             for operation in data.draw(operations(instance)):
-                apply(instance, model, operation)
+                apply(instance, model, operation, other_fmu(name))
         finally:
             instance.free()
 
