@@ -3,6 +3,9 @@
 from __future__ import annotations
 
 import itertools
+import json
+import struct
+import zlib
 
 import pytest
 from fmpy.fmi1 import FMICallException
@@ -75,3 +78,23 @@ def run(instance, steps, start_time=0.0, inputs=None):
         instance.slave.doStep(start_time + k * h, h)
         history.append(instance.slave.getReal(outputs))
     return history
+
+
+#: the native layer's header in front of a serialised state (fmus/toolkit/native/loader.c)
+STATE_HEADER = struct.Struct("<8sIIQ64sddii")
+
+
+def crafted_state(serialised: bytes, edit, layer_state=None) -> bytes:
+    """A serialised state with its JSON changed by ``edit(state)`` (and the header's layer
+    state by ``layer_state``) and the header made consistent again (length, CRC-32 of all
+    after its own field): bytes only the unit's own content check can refuse."""
+    fields = list(STATE_HEADER.unpack_from(serialised))
+    document = json.loads(serialised[STATE_HEADER.size:])
+    edit(document["state"])
+    body = json.dumps(document, separators=(",", ":")).encode()
+    if layer_state is not None:
+        fields[-2] = layer_state
+    fields[3] = STATE_HEADER.size + len(body)
+    data = bytearray(STATE_HEADER.pack(*fields) + body)
+    struct.pack_into("<I", data, 8, zlib.crc32(bytes(data[12:])))
+    return bytes(data)

@@ -5,11 +5,9 @@ from __future__ import annotations
 import itertools
 import json
 import math
-import struct
 import subprocess
 import sys
 import zipfile
-import zlib
 from pathlib import Path
 
 import fmpy
@@ -19,7 +17,8 @@ from fmpy.validation import validate_fmu
 from lxml import etree
 
 from conftest import ALL_UNITS
-from helpers import error_messages, new_instance, perturbed_inputs, real_ports, run, step_size
+from helpers import (STATE_HEADER, crafted_state, error_messages, new_instance, perturbed_inputs, real_ports,
+                     run, step_size)
 
 FMI2_XSD = Path(fmpy.__file__).parent / "schema" / "fmi2" / "fmi2ModelDescription.xsd"
 names = pytest.mark.parametrize("name", sorted(ALL_UNITS))
@@ -460,24 +459,6 @@ def test_an_airframe_state_restored_into_a_default_airframe_flies_as_the_one_tha
     b.free()
 
 
-HEADER = struct.Struct("<8sIIQ64sddii")   # native/loader.c, Header
-
-
-def _crafted(serialised: bytes, edit, layer_state=None) -> bytes:
-    """The state with its JSON edited and the header made consistent again (length, CRC):
-    bytes only the unit's own content checks can refuse."""
-    fields = list(HEADER.unpack_from(serialised))
-    document = json.loads(serialised[HEADER.size:])
-    edit(document["state"])
-    body = json.dumps(document, separators=(",", ":")).encode()
-    if layer_state is not None:
-        fields[-2] = layer_state
-    fields[3] = HEADER.size + len(body)
-    data = bytearray(HEADER.pack(*fields) + body)
-    struct.pack_into("<I", data, 8, zlib.crc32(bytes(data[12:])))
-    return bytes(data)
-
-
 def _set_port(name, value):
     return lambda state: state["ports"].__setitem__(name, value)
 
@@ -491,21 +472,21 @@ def test_a_state_whose_content_is_not_valid_is_refused_even_with_a_good_checksum
     bounded = first_bounded_input(instance)
     beyond = (float(bounded.max) + abs(float(bounded.max)) + 1.0 if bounded.max is not None
               else float(bounded.min) - abs(float(bounded.min)) - 1.0 if bounded.min is not None else math.nan)
-    internal = next(iter(json.loads(serialised[HEADER.size:])["state"]["internal"]), None)
+    internal = next(iter(json.loads(serialised[STATE_HEADER.size:])["state"]["internal"]), None)
     crafted = {
-        "NaN in an output": _crafted(serialised, _set_port(output, math.nan)),
-        "inf in an output": _crafted(serialised, _set_port(output, math.inf)),
-        "a string in a Real port": _crafted(serialised, _set_port(bounded.name, "1.0")),
-        "a Boolean in a Real port": _crafted(serialised, _set_port(bounded.name, True)),
-        "an input beyond its range": _crafted(serialised, _set_port(bounded.name, beyond)),
-        "a terminated phase under a step-complete header": _crafted(
+        "NaN in an output": crafted_state(serialised, _set_port(output, math.nan)),
+        "inf in an output": crafted_state(serialised, _set_port(output, math.inf)),
+        "a string in a Real port": crafted_state(serialised, _set_port(bounded.name, "1.0")),
+        "a Boolean in a Real port": crafted_state(serialised, _set_port(bounded.name, True)),
+        "an input beyond its range": crafted_state(serialised, _set_port(bounded.name, beyond)),
+        "a terminated phase under a step-complete header": crafted_state(
             serialised, lambda state: state.__setitem__("phase", "terminated")),
-        "a stepping phase under an instantiated header": _crafted(serialised, lambda state: None, 1),
-        "a missing port": _crafted(serialised, lambda state: state["ports"].pop(output)),
-        "an unknown phase": _crafted(serialised, lambda state: state.__setitem__("phase", "flying")),
+        "a stepping phase under an instantiated header": crafted_state(serialised, lambda state: None, 1),
+        "a missing port": crafted_state(serialised, lambda state: state["ports"].pop(output)),
+        "an unknown phase": crafted_state(serialised, lambda state: state.__setitem__("phase", "flying")),
     }
     if internal is not None:
-        crafted["NaN in the unit's state"] = _crafted(
+        crafted["NaN in the unit's state"] = crafted_state(
             serialised, lambda state: state["internal"].__setitem__(internal, math.nan))
     outputs = [v.valueReference for v in real_ports(instance, "output")]
     before = instance.slave.getReal(outputs)
@@ -514,8 +495,8 @@ def test_a_state_whose_content_is_not_valid_is_refused_even_with_a_good_checksum
         assert "the state's content is not valid" in last_error(instance), label
     # nothing was restored: the instance goes on from where it was
     assert instance.slave.getReal(outputs) == before
-    assert _crafted(serialised, lambda state: None) == serialised   # the crafting itself is exact
-    again = _restore_and_run(instance, _crafted(serialised, lambda state: None), 1, 2)
+    assert crafted_state(serialised, lambda state: None) == serialised   # the crafting itself is exact
+    again = _restore_and_run(instance, crafted_state(serialised, lambda state: None), 1, 2)
     assert all(math.isfinite(v) for v in again[0])
     instance.free()
 

@@ -14,10 +14,7 @@ unit), never fatal. Bounded: a few dozen sequences per FMU, a few seconds each.
 from __future__ import annotations
 
 import itertools
-import json
 import math
-import struct
-import zlib
 from ctypes import byref
 from pathlib import Path
 
@@ -28,7 +25,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from conftest import ALL_UNITS
-from helpers import step_size
+from helpers import crafted_state, step_size
 from orchestrator.archive import extract
 from orchestrator.fmu import FmuInstance
 
@@ -42,7 +39,6 @@ ALLOWED = {  # FMI 2.0, section 4.2.4, co-simulation (no asynchronous steps)
     "set": SETTABLE, "step": {"step complete"}, "save": NOT_FATAL, "restore": NOT_FATAL,
     "crafted": NOT_FATAL, "foreign": NOT_FATAL,
 }
-HEADER = struct.Struct("<8sIIQ64sddii")   # native/loader.c, Header
 
 
 def may_set(variable, state: str) -> bool:
@@ -117,20 +113,6 @@ def other_fmu(built, tmp_path_factory):
         instance.free()
 
 
-def crafted(serialised: bytes) -> bytes:
-    """The state with its first port holding a list (no port's type) and the header made
-    consistent again (length, CRC): bytes only the unit's content check can refuse."""
-    fields = list(HEADER.unpack_from(serialised))
-    document = json.loads(serialised[HEADER.size:])
-    ports = document["state"]["ports"]
-    ports[next(iter(ports))] = ["not a value"]
-    body = json.dumps(document, separators=(",", ":")).encode()
-    fields[3] = HEADER.size + len(body)
-    data = bytearray(HEADER.pack(*fields) + body)
-    struct.pack_into("<I", data, 8, zlib.crc32(bytes(data[12:])))
-    return bytes(data)
-
-
 huge = st.sampled_from([1e308, -1e308, 1e300, -1e300, 1e30, -1e30, 5e-324])
 non_finite = st.sampled_from([math.nan, math.inf, -math.inf])
 
@@ -152,9 +134,10 @@ def operations(instance):
                      st.sampled_from([0.0, 0.0, 0.0, 0.0, h, -h, math.nan]),   # offset from the FMU's time
                      st.sampled_from([h, h, h, h / 3, 0.0, -h, math.nan, math.inf, 1.0e6, 1.0e9]))
     simple = st.sampled_from([("setup",), ("enter",), ("exit",), ("terminate",), ("reset",),
-                              ("save",), ("restore",), ("crafted",), ("foreign",)])
+                              ("save",), ("restore",)])
+    hostile = st.sampled_from([("crafted",), ("foreign",)])
     get = st.tuples(st.just("get"), references)
-    weighted = st.one_of(step, step, set_value, set_value, get, simple)
+    weighted = st.one_of(step, step, set_value, set_value, get, simple, hostile)
     # most sequences start by initialising; some stay in instantiated or initialisation mode
     life_cycle = [("setup",), ("enter",), ("exit",)]
     start = st.sampled_from([0, 1, 2, 3, 3, 3, 3, 3]).map(lambda k: life_cycle[:k])
@@ -214,7 +197,9 @@ def apply(instance, model: Model, operation, other=None) -> None:
         return
     if kind == "crafted":
         if allowed and model.saved is not None:
-            bad = crafted(bytes(slave.serializeFMUstate(model.saved[0])))
+            # the first port holds a list (no port's type), under a recomputed checksum
+            bad = crafted_state(bytes(slave.serializeFMUstate(model.saved[0])),
+                                lambda state: state["ports"].__setitem__(next(iter(state["ports"])), [0]))
             assert status_of(slave.deSerializeFMUstate, bad) == ERROR
         return
     if not allowed:
