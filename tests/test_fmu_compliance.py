@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import itertools
+import json
 import math
 import subprocess
 import sys
@@ -15,7 +17,8 @@ from fmpy.validation import validate_fmu
 from lxml import etree
 
 from conftest import ALL_UNITS
-from helpers import new_instance, perturbed_inputs, real_ports, run, step_size
+from helpers import (STATE_HEADER, crafted_state, error_messages, new_instance, perturbed_inputs, real_ports,
+                     run, step_size)
 
 FMI2_XSD = Path(fmpy.__file__).parent / "schema" / "fmi2" / "fmi2ModelDescription.xsd"
 names = pytest.mark.parametrize("name", sorted(ALL_UNITS))
@@ -363,3 +366,206 @@ def test_initial_unknowns_declare_every_input_they_depend_on(built, name):
     instance.slave.exitInitializationMode()
     instance.free()
     assert not undeclared
+
+
+# ---------------------------------------------------------------------- FMU states from elsewhere
+def _serialised_after(instance, steps: int) -> bytes:
+    run(instance, steps)
+    state = instance.slave.getFMUstate()
+    serialised = bytes(instance.slave.serializeFMUstate(state))
+    instance.slave.freeFMUstate(state)
+    return serialised
+
+
+def _restore_and_run(instance, serialised: bytes, steps: int, start_steps: int):
+    instance.slave.setFMUstate(instance.slave.deSerializeFMUstate(serialised))
+    return run(instance, steps, start_time=start_steps * step_size(instance))
+
+
+@names
+def test_a_state_restores_before_initialisation_as_fmi2_allows(built, name):
+    # FMI 2.0, section 4.2.4: fmi2SetFMUstate is allowed in instantiated and initialisation
+    # mode, also after fmi2Reset; Airframe, FuelSystem and Structure answered fmi2Error (an
+    # AttributeError in the unit's restore). The continuation equals that of an initialised
+    # instance restoring the same state.
+    saving = new_instance(built(name))
+    saving.initialize()
+    serialised = _serialised_after(saving, 3)
+    saving.free()
+    expected = None
+    for where in ("initialised", "instantiated", "initialisation mode", "after reset"):
+        instance = new_instance(built(name))
+        if where == "initialised":
+            instance.initialize()
+        elif where == "initialisation mode":
+            instance.slave.setupExperiment(startTime=0.0)
+            instance.slave.enterInitializationMode()
+        elif where == "after reset":
+            instance.initialize()
+            run(instance, 1)
+            instance.slave.reset()
+        got = _restore_and_run(instance, serialised, 5, 3)
+        assert error_messages(instance) == [], where
+        instance.free()
+        expected = expected or got
+        assert got == expected, where
+
+
+OTHER_SETUP = {  # a parameter each unit's physics depends on, away from its start value
+    "Airframe": {"initial_altitude": 9000.0}, "FuelSystem": {"initial_fuel_mass": 20000.0},
+    "Structure": {"damping_ratio": 0.02}, "FlightControl": {"target_altitude": 11100.0},
+    "Turbojet": {"governor_gain": 3.5}, "Turbofan": {"governor_gain": 3.5},
+    "Oscillator": {"stiffness": 30.0}, "StubEngine": {"max_static_thrust": 100000.0},
+    "BaseExcitedMass": {"stiffness": 12.0, "x0": 0.1}, "Damper": {"damping": 2.0, "velocity": 1.0},
+}
+
+
+def test_every_unit_has_a_setup_for_the_restore_test():
+    assert set(OTHER_SETUP) == set(ALL_UNITS)
+
+
+@names
+def test_a_state_restored_into_an_instance_set_up_otherwise_continues_as_the_saving_one(built, name):
+    # the state carries the parameters and what they implied (trim, applied inputs): the
+    # restoring instance must continue exactly as the saving one restoring it
+    saving = new_instance(built(name))
+    saving.initialize(**OTHER_SETUP[name])
+    serialised = _serialised_after(saving, 5)
+    expected = _restore_and_run(saving, serialised, 40, 5)
+    saving.free()
+    restoring = new_instance(built(name))
+    restoring.initialize()
+    own = run(restoring, 45)[5:]
+    got = _restore_and_run(restoring, serialised, 40, 5)
+    restoring.free()
+    assert got == expected
+    assert own != expected   # the other setup matters
+
+
+def test_an_airframe_state_restored_into_a_default_airframe_flies_as_the_one_that_saved_it(built):
+    # issue 17: A at 9000 m steps 5 and serialises, B (11000 m) restores it; after 250
+    # steps A was at 8999.3 m and B at 9016.4 m (B kept its own trim's controls)
+    a, b = new_instance(built("Airframe")), new_instance(built("Airframe"))
+    a.initialize(initial_altitude=9000.0)
+    b.initialize()
+    serialised = _serialised_after(a, 5)
+    b.slave.setFMUstate(b.slave.deSerializeFMUstate(serialised))
+    h = step_size(a)
+    after_a, after_b = run(a, 250, start_time=5 * h), run(b, 250, start_time=5 * h)
+    assert a.get("altitude") == b.get("altitude")
+    assert after_a == after_b
+    assert abs(a.get("altitude")[0] - 9000.0) < 5.0
+    a.free()
+    b.free()
+
+
+def _set_port(name, value):
+    return lambda state: state["ports"].__setitem__(name, value)
+
+
+@names
+def test_a_state_whose_content_is_not_valid_is_refused_even_with_a_good_checksum(built, name):
+    instance = new_instance(built(name))
+    instance.initialize()
+    serialised = _serialised_after(instance, 2)
+    output = real_ports(instance, "output")[0].name
+    bounded = first_bounded_input(instance)
+    beyond = (float(bounded.max) + abs(float(bounded.max)) + 1.0 if bounded.max is not None
+              else float(bounded.min) - abs(float(bounded.min)) - 1.0 if bounded.min is not None else math.nan)
+    internal = next(iter(json.loads(serialised[STATE_HEADER.size:])["state"]["internal"]), None)
+    crafted = {
+        "NaN in an output": crafted_state(serialised, _set_port(output, math.nan)),
+        "inf in an output": crafted_state(serialised, _set_port(output, math.inf)),
+        "a string in a Real port": crafted_state(serialised, _set_port(bounded.name, "1.0")),
+        "a Boolean in a Real port": crafted_state(serialised, _set_port(bounded.name, True)),
+        "an input beyond its range": crafted_state(serialised, _set_port(bounded.name, beyond)),
+        "a terminated phase under a step-complete header": crafted_state(
+            serialised, lambda state: state.__setitem__("phase", "terminated")),
+        "a stepping phase under an instantiated header": crafted_state(serialised, lambda state: None, 1),
+        "a missing port": crafted_state(serialised, lambda state: state["ports"].pop(output)),
+        "an unknown phase": crafted_state(serialised, lambda state: state.__setitem__("phase", "flying")),
+    }
+    if internal is not None:
+        crafted["NaN in the unit's state"] = crafted_state(
+            serialised, lambda state: state["internal"].__setitem__(internal, math.nan))
+    outputs = [v.valueReference for v in real_ports(instance, "output")]
+    before = instance.slave.getReal(outputs)
+    for label, data in crafted.items():
+        assert status_of(instance.slave.deSerializeFMUstate, data) == 3, label
+        assert "the state's content is not valid" in last_error(instance), label
+    # nothing was restored: the instance goes on from where it was
+    assert instance.slave.getReal(outputs) == before
+    assert crafted_state(serialised, lambda state: None) == serialised   # the crafting itself is exact
+    again = _restore_and_run(instance, crafted_state(serialised, lambda state: None), 1, 2)
+    assert all(math.isfinite(v) for v in again[0])
+    instance.free()
+
+
+@names
+def test_the_communication_point_tolerance_is_relative_to_the_time_not_the_step(built, name):
+    # FMI 2.0, section 4.2.2: a step starts at the FMU's time; 1e-9 x max(|t|, h) let
+    # doStep(t = 0.5, h = 1e9) pass at FMU time 0.02
+    instance = new_instance(built(name))
+    instance.initialize()
+    h = step_size(instance)
+    run(instance, 1)
+    for t, size in ((0.5, 1e9), (h + 1e-6, 1e4), (0.0, 1e12)):
+        assert status_of(instance.slave.doStep, t, size) == 3, (t, size)
+        assert "differs from the FMU's time" in last_error(instance), (t, size)
+    # rounding of the master's clock (start + k h against a sum of steps) still passes
+    instance.slave.doStep(h * (1 + 1e-12), h)
+    instance.free()
+
+
+def test_no_fmu_accepts_another_fmus_component_or_state(built):
+    # issue 17: every aerofmu library had the same magic numbers, so the FuelSystem took a
+    # Structure's state (and its time) and stepped a Structure's component. Every pair of
+    # units, both loaded in this process: each library refuses the other's objects with
+    # fmi2Error, naming whose they are, and neither instance changes.
+    from ctypes import byref, c_size_t, create_string_buffer
+    from fmpy.fmi2 import fmi2Boolean, fmi2FMUstate, fmi2Real, fmi2ValueReference
+
+    from fmus.registry import UNITS
+
+    instances = {name: new_instance(built(name)) for name in sorted(UNITS)}
+    states, outputs = {}, {}
+    for name, instance in instances.items():
+        instance.initialize()
+        states[name] = instance.slave.getFMUstate()
+        outputs[name] = [v.valueReference for v in real_ports(instance, "output")]
+    before = {name: instance.slave.getReal(outputs[name]) for name, instance in instances.items()}
+    for mine, other in itertools.permutations(instances, 2):
+        library, component = instances[mine].slave, instances[mine].slave.component
+        foreign, theirs = instances[other].slave.component, states[other]
+        vr = (fmi2ValueReference * 1)(outputs[other][0])
+        value = (fmi2Real * 1)(0.0)
+        size = c_size_t(0)
+        serialised = create_string_buffer(bytes(instances[mine].slave.serializeFMUstate(states[mine])))
+        overwritten = fmi2FMUstate(theirs.value)
+        calls = {
+            "fmi2SetFMUstate": lambda: library.fmi2SetFMUstate(component, theirs),
+            "fmi2SerializedFMUstateSize": lambda: library.fmi2SerializedFMUstateSize(component, theirs, byref(size)),
+            "fmi2SerializeFMUstate": lambda: library.fmi2SerializeFMUstate(component, theirs, serialised, 1),
+            "fmi2FreeFMUstate": lambda: library.fmi2FreeFMUstate(component, byref(overwritten)),
+            "fmi2GetFMUstate": lambda: library.fmi2GetFMUstate(component, byref(overwritten)),
+            "fmi2DeSerializeFMUstate": lambda: library.fmi2DeSerializeFMUstate(
+                component, serialised, len(serialised.raw) - 1, byref(overwritten)),
+            "fmi2DoStep": lambda: library.fmi2DoStep(foreign, 0.0, 0.02, fmi2Boolean(1)),
+            "fmi2GetReal": lambda: library.fmi2GetReal(foreign, vr, 1, value),
+            "fmi2SetReal": lambda: library.fmi2SetReal(foreign, vr, 0, value),
+            "fmi2Terminate": lambda: library.fmi2Terminate(foreign),
+            "fmi2Reset": lambda: library.fmi2Reset(foreign),
+            "fmi2GetFMUstate of the other's component": lambda: library.fmi2GetFMUstate(foreign, byref(overwritten)),
+        }
+        for label, call in calls.items():
+            assert status_of(call) == 3, (mine, other, label)
+            assert overwritten.value == theirs.value, (mine, other, label)
+        assert "is a state of FMU" in last_error(instances[mine])
+        assert "is an instance of FMU" in last_error(instances[other])
+        library.fmi2FreeInstance(foreign)   # refused too: the other instance lives on
+    for name, instance in instances.items():   # nothing changed: every instance steps on
+        assert instance.slave.getReal(outputs[name]) == before[name], name
+        instance.slave.setFMUstate(states[name])
+        instance.slave.doStep(0.0, step_size(instance))
+        instance.slave.freeFMUstate(states[name])
+        instance.free()

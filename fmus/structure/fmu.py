@@ -249,8 +249,8 @@ class StructureSlave(UnitSlave):
 
     def restored(self):
         self._published_inputs = None
-        if (_parameters_of(self), _payload_of(self)) != self._built_from:
-            self._build(self._masses_built)
+        if (_parameters_of(self), _payload_of(self)) != getattr(self, "_built_from", None):
+            self._build(self._masses_built)   # other parameters, or an instance never initialised
         elif self._masses_built != self._model_masses:
             self._remodel(self._model, self._masses_built)
 
