@@ -8,8 +8,9 @@ flight). A table holds, at every node (theta, phi, fill), the exact results of
 the mass itself is exact (density times volume). Interpolation is cubic (four-point Lagrange) in each of
 the three coordinates, the fill coordinate stretched at both ends (:func:`fill_of`). Directions outside the table fall back to the exact computation.
 
-Tables are built once per tank definition (keyed by a hash of the tank planes and the
-grid) and cached in ``fmus/fuel/generated/``, which the FuelSystem FMU bundles: the
+Tables are built once per tank definition (keyed by a hash of the tank planes, the
+grid and the source of the modules that build them, :data:`BUILDER_SOURCES`) and cached
+in ``fmus/fuel/generated/``, which the FuelSystem FMU bundles: the
 build (``aerofmu build``) creates them when missing, an instance only reads them.
 The error against the exact computation over the table's range is tested
 (tests/fuel/test_fuel_tables.py): per tank, CG within 1 mm and inertia within 0.5 % of
@@ -30,6 +31,11 @@ from .tanks import Tank
 from .tetrahedra import from_moments
 
 CACHE = Path(__file__).resolve().parent / "generated"
+#: the modules whose code computes a table (this one, what it imports to build one, and
+#: theirs), relative to ``fmus/``: a change to any of them is a new cache key. Inside an
+#: FMU the bundle carries the same files byte for byte, so the FMU finds its tables.
+BUILDER_SOURCES = ("fuel/tables.py", "fuel/fuel_plane.py", "fuel/tetrahedra.py",
+                   "fuel/polyhedron.py", "fuel/tanks.py", "common/mass_properties.py")
 
 
 @dataclass(frozen=True)
@@ -128,8 +134,13 @@ def _tables_by_symmetry(tanks: list[Tank], grid: Grid) -> list[np.ndarray]:
     return tables
 
 
-def _key(tanks: list[Tank], grid: Grid) -> str:
+def _key(tanks: list[Tank], grid: Grid, root: Path | None = None) -> str:
+    """Cache key: the grid, each tank's name and planes, and the builder's source code
+    (``root`` the folder holding ``fuel/`` and ``common/``: this package's parent)."""
+    root = Path(__file__).resolve().parent.parent if root is None else root
     digest = hashlib.sha256(repr(grid).encode() + b"float32")
+    for name in BUILDER_SOURCES:
+        digest.update(name.encode() + b"\0" + (root / name).read_bytes())
     for tank in tanks:
         digest.update(tank.name.encode())
         digest.update(np.ascontiguousarray(np.round(tank.shape.planes, 12)).tobytes())
@@ -156,13 +167,26 @@ def cached_tables(tanks: list[Tank], grid: Grid = Grid(), build: bool = True) ->
     return tables
 
 
+def _weighed(parts, weights):
+    """``parts[0] w0 + parts[1] w1 + parts[2] w2 + parts[3] w3``, added in this order.
+
+    Elementwise products and sums only (each correctly rounded by IEEE 754, whatever SIMD
+    width numpy uses), never a BLAS product or a numpy reduction, whose summation order
+    depends on the CPU and the batch: so a tank's value is the same bits alone, in a batch,
+    blended as a column or in plain floats, on every x86-64 CPU."""
+    w0, w1, w2, w3 = weights
+    return parts[0] * w0 + parts[1] * w1 + parts[2] * w2 + parts[3] * w3
+
+
 class TableModel:
     """Interpolated mass properties of every tank.
 
     ``direction(theta, phi)`` sets the four-by-four direction stencil (again only when the
-    direction changes); ``tank(i, fill)`` then weighs the 4 x 4 x 4 nodes around
-    (theta, phi, fill) of that tank: one small matrix product. ``covers(theta, phi)``
-    tells whether the angles lie inside the table.
+    direction changes); ``tanks(indices, fills)`` then weighs, for each tank, the 4 x 4 x 4
+    nodes around (theta, phi, fill): over phi, then theta, then the fill, each a four-term
+    sum in a fixed order (:func:`_weighed`), so the result of a tank depends on its own
+    nodes and weights only. ``covers(theta, phi)`` tells whether the angles lie inside
+    the table.
     """
 
     def __init__(self, tables: np.ndarray, grid: Grid = Grid()):
@@ -176,7 +200,7 @@ class TableModel:
         self._nf = grid.fills - 1
         self._angles = None
         self._corner = (0, 0)
-        self._weights = np.zeros(16)
+        self._wtheta = self._wphi = (0.0, 0.0, 0.0, 0.0)
         self._rows = {}
         self._seen = set()
         #: every 4 x 4 x 4 block of nodes as a view: [tank, i, j, k] -> (9, 4, 4, 4)
@@ -188,48 +212,55 @@ class TableModel:
     def direction(self, theta: float, phi: float) -> None:
         if (theta, phi) == self._angles:
             return
-        i, wi = stencil((theta - self._theta0) / self._dtheta, self._n[0])
-        j, wj = stencil((phi - self._phi0) / self._dphi, self._n[1])
+        i, self._wtheta = stencil((theta - self._theta0) / self._dtheta, self._n[0])
+        j, self._wphi = stencil((phi - self._phi0) / self._dphi, self._n[1])
         self._corner = (i, j)
-        self._weights = np.multiply.outer(wi, wj).ravel()
         self._angles = (theta, phi)
         self._rows: dict[int, list] = {}
         self._seen: set[int] = set()
 
-    def tank(self, index: int, fill: float) -> list[float]:
-        """CG and inertia per unit mass of tank ``index`` at ``fill`` (0..1).
-
-        The first call for a tank at a direction weighs the 64 nodes around the point; a
-        second one (a tank being drawn in steady flight) keeps that tank's fill column
-        blended over the direction, so later calls interpolate four rows in plain floats.
-        """
-        k, (w0, w1, w2, w3) = stencil(coordinate_of(fill) * self._nf, self._nf + 1)
-        rows = self._rows.get(index)
-        if rows is not None:
-            r0, r1, r2, r3 = rows[k:k + 4]
-            return [w0 * a + w1 * b + w2 * c + w3 * d for a, b, c, d in zip(r0, r1, r2, r3)]
+    def _column(self, index: int) -> list[list[float]]:
+        """Tank ``index``'s whole fill column blended over the direction (n_fill rows of 9)."""
         i, j = self._corner
-        if index in self._seen:
-            column = self.tables[index, i:i + 4, j:j + 4].reshape(16, -1)
-            self._rows[index] = (self._weights @ column).reshape(self._nf + 1, 9).tolist()
-            return self.tank(index, fill)
-        self._seen.add(index)
-        block = self.tables[index, i:i + 4, j:j + 4, k:k + 4].reshape(64, 9)
-        return (np.multiply.outer(self._weights, (w0, w1, w2, w3)).ravel() @ block).tolist()
+        nodes = self.tables[index, i:i + 4, j:j + 4].astype(np.float64)  # (4, 4, n_fill, 9)
+        over_phi = _weighed([nodes[:, m] for m in range(4)], self._wphi)
+        return _weighed(over_phi, self._wtheta).tolist()
+
+    def tank(self, index: int, fill: float) -> list[float]:
+        """CG and inertia per unit mass of tank ``index`` at ``fill`` (0..1)."""
+        return self.tanks([index], [fill])[0]
 
     def tanks(self, indices: list[int], fills: list[float]) -> list[list[float]]:
-        """:meth:`tank` for several tanks at once (one gather of their 4 x 4 x 4 blocks
-        and one product), as after a change of direction."""
-        if len(indices) == 1 or any(i in self._rows or i in self._seen for i in indices):
-            return [self.tank(i, f) for i, f in zip(indices, fills)]
-        self._seen.update(indices)
-        starts, weights = [], []
+        """CG and inertia per unit mass of several tanks at their fills.
+
+        A tank first seen at a direction is weighed from its 64 nodes (all such tanks in
+        one gather); seen again (a tank being drawn in steady flight), its fill column is
+        blended over the direction once and later calls weigh four rows in plain floats.
+        Every path makes the same operations on the same numbers, so the same bits.
+        """
         nf = self._nf
-        for fill in fills:
+        out: list = [None] * len(indices)
+        fresh = []                                  # (position, tank, first fill node, weights)
+        for n, (index, fill) in enumerate(zip(indices, fills)):
             k, w = stencil(coordinate_of(fill) * nf, nf + 1)
-            starts.append(k)
-            weights.append(w)
-        i, j = self._corner
-        blocks = self._windows[indices, i, j, starts]               # (n, 9, 4, 4, 4)
-        w = (self._weights[None, :, None] * np.array(weights)[:, None, :]).reshape(-1, 64, 1)
-        return (blocks.reshape(-1, 9, 64) @ w)[:, :, 0].tolist()
+            if index in self._seen and index not in self._rows:
+                self._rows[index] = self._column(index)
+            rows = self._rows.get(index)
+            if rows is None:
+                fresh.append((n, index, k, w))
+                continue
+            w0, w1, w2, w3 = w
+            out[n] = [a * w0 + b * w1 + c * w2 + d * w3 for a, b, c, d in zip(*rows[k:k + 4])]
+        if fresh:
+            i, j = self._corner
+            self._seen.update(f[1] for f in fresh)
+            blocks = self._windows[[f[1] for f in fresh], i, j, [f[2] for f in fresh]]
+            blocks = blocks.astype(np.float64)                  # (n, 9, theta, phi, fill)
+            over_phi = _weighed([blocks[:, :, :, m] for m in range(4)], self._wphi)
+            over_theta = _weighed([over_phi[:, :, m] for m in range(4)], self._wtheta)
+            weights = np.array([f[3] for f in fresh])           # (n, 4)
+            values = _weighed([over_theta[:, :, m] for m in range(4)],
+                              [weights[:, m, None] for m in range(4)]).tolist()
+            for (n, *_), value in zip(fresh, values):
+                out[n] = value
+        return out
