@@ -25,7 +25,7 @@ import pytest
 
 from conftest import TESTS
 from fmus.registry import UNITS
-from fmus.toolkit.build import BuildError, build_fmu
+from fmus.toolkit.build import BuildError, build_fmu, load_unit
 from fmus.toolkit.reference import (LS_FOLDER, MANIFEST, compare, input_table, load_case,
                                     output_units, read_csv, read_opt, shipped_files,
                                     unit_reference_folder)
@@ -391,6 +391,47 @@ def test_input_table_interpolates_the_union_of_breakpoints():
     assert list(table["time"]) == [0.0, 0.2, 0.4, 1.0]
     assert table["a"] == pytest.approx([10.0, 10.2, 10.4, 11.0], rel=1e-15)
     assert list(table["b"]) == [-1.0, -1.0, 1.0, 1.0]
+
+
+def test_a_computed_start_value_drives_and_is_written_as_the_same_rounded_stimulus():
+    """The engines' start throttle is solved at import; its last bits differ between CPUs
+    (0.7993135575535052 here, ...053 on another machine). Start values are rounded to
+    STIMULUS_DIGITS significant digits before use, so both give the same table, and what
+    is written (repr) is exactly what drives the FMU."""
+    import math
+
+    from fmus.toolkit.reference import STIMULUS_DIGITS, ReferenceCase, csv_bytes, read_csv
+
+    case = ReferenceCase("x", 1.0, 0.02, 1e-6, {"throttle": ((0.0, 0.0), (0.5, 0.0), (0.52, 0.1), (1.0, 0.1))})
+    start = 0.7993135575535052
+    tables = [input_table(case, {"throttle": v}) for v in (start, math.nextafter(start, 1.0),
+                                                           math.nextafter(start, 0.0))]
+    assert all(t.tobytes() == tables[0].tobytes() for t in tables)
+    assert list(tables[0]["throttle"]) == [0.799313557554, 0.799313557554, 0.799313557554 + 0.1,
+                                           0.799313557554 + 0.1]
+    _, rows = read_csv(csv_bytes(tables[0]))
+    assert rows[:, 1].tobytes() == tables[0]["throttle"].tobytes()   # written == used, bit for bit
+    assert STIMULUS_DIGITS == 12
+
+
+@names
+def test_the_stimuli_beside_the_readme_do_not_depend_on_the_last_bit_of_a_start_value(name):
+    """The committed stimuli are what the case gives with every start value one ulp off
+    either way (another CPU's trim), byte for byte."""
+    import math
+
+    from fmus.toolkit.reference import csv_bytes
+
+    cls = load_unit(UNITS[name])[0]
+    case = load_case(unit_reference_folder(UNITS[name]) / f"{name}_case.toml")
+    if not case.inputs:
+        pytest.skip(f"{name} moves no input")
+    ports = cls.ports.by_name()
+    committed = (unit_reference_folder(UNITS[name]) / f"{name}_in.csv").read_bytes()
+    for toward in (math.inf, -math.inf):
+        starts = {n: math.nextafter(float(ports[n].start), toward) if ports[n].start else 0.0
+                  for n in case.inputs}   # a zero start is a literal, not computed
+        assert csv_bytes(input_table(case, starts)) == committed, (name, toward)
 
 
 def test_build_without_reference_ships_no_extra_folder(tmp_path):

@@ -55,6 +55,12 @@ LS_FOLDER = f"extra/{LS_NAME}"
 MANIFEST = f"{LS_FOLDER}/fmi-ls-manifest.xml"
 DOCUMENTATION = "documentation/fmi-ls-ref.txt"
 ABSOLUTE_FLOOR = 1e-12  #: in SI units: below any signal's physical resolution, above round-off of zeros
+#: significant digits of the start values under the stimuli: a start value the unit
+#: computes (the engines' trimmed throttle) carries last bits of the machine's
+#: floating-point kernels; rounded before it is used and written, the FMU is driven by
+#: exactly the written value, the same on every machine (unless a start value falls
+#: within an ulp of a rounding boundary)
+STIMULUS_DIGITS = 12
 
 
 class ReferenceCaseError(Exception):
@@ -147,13 +153,20 @@ def case_problems(case: ReferenceCase, cls) -> list[str]:
     return problems
 
 
+def stimulus(value: float) -> float:
+    """``value`` rounded to :data:`STIMULUS_DIGITS` significant digits."""
+    return float(f"{value:.{STIMULUS_DIGITS}g}")
+
+
 def input_table(case: ReferenceCase, starts: dict) -> np.ndarray | None:
     """The case's inputs as absolute values on the union of their breakpoints (fmpy's
-    structured-array form), or None when the case moves no input."""
+    structured-array form), or None when the case moves no input. Each start value is
+    rounded by :func:`stimulus` first; the case's increments are added as they are
+    (elementwise: the same bits on every machine)."""
     if not case.inputs:
         return None
     times = sorted({t for rows in case.inputs.values() for t, _ in rows})
-    columns = {name: np.interp(times, [t for t, _ in rows], [v for _, v in rows]) + starts[name]
+    columns = {name: np.interp(times, [t for t, _ in rows], [v for _, v in rows]) + stimulus(starts[name])
                for name, rows in case.inputs.items()}
     table = np.zeros(len(times), dtype=[("time", np.float64)] + [(n, np.float64) for n in columns])
     table["time"] = times
