@@ -75,3 +75,31 @@ def run(instance, steps, start_time=0.0, inputs=None):
         instance.slave.doStep(start_time + k * h, h)
         history.append(instance.slave.getReal(outputs))
     return history
+
+
+def other_cpu_kernels() -> list[dict[str, str]]:
+    """Environments that make numpy and OpenBLAS take other kernels than this CPU's own:
+    numpy's baseline only (every dispatched SIMD target this CPU has disabled) with
+    OpenBLAS's generic SSE3 core, and OpenBLAS's AVX (pre-FMA) core; the closest one
+    machine comes to running on another CPU (docs/reproducibility.md)."""
+    from numpy._core._multiarray_umath import __cpu_dispatch__, __cpu_features__
+
+    dispatched = " ".join(f for f in __cpu_dispatch__ if __cpu_features__.get(f))
+    baseline = {"OPENBLAS_CORETYPE": "Prescott"}
+    if dispatched:
+        baseline["NPY_DISABLE_CPU_FEATURES"] = dispatched
+    return [baseline, {"OPENBLAS_CORETYPE": "Sandybridge"}]
+
+
+def run_python_under(environment: dict[str, str], code: str) -> str:
+    """Run ``code`` in a fresh interpreter with ``environment`` added; its stdout."""
+    import os
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    done = subprocess.run([sys.executable, "-c", code], env={**os.environ, **environment},
+                          cwd=Path(__file__).resolve().parent.parent, capture_output=True,
+                          text=True, timeout=600)
+    assert done.returncode == 0, done.stderr[-3000:]
+    return done.stdout

@@ -22,14 +22,21 @@ import math
 import numpy as np
 
 from ..common.mass_properties import MassProperties
+from ..common.ordered import dot, norm as ordered_norm
 from .polyhedron import Polyhedron
 from .tetrahedra import from_moments, polyhedron_moments
+
+#: a volume at most this fraction of the tank's is a rounding residue (1e-15 of 10 m3:
+#: 1e-5 mm3): no fuel to cut, a point at the lowest vertex. Below it the first bracket's
+#: cubic, a corner wedge's k x^3 whose linear coefficient is rounding noise, can put a
+#: spurious root a few nanometres up when that noise is negative.
+RESIDUE = 1e-15
 
 
 def up_direction(specific_force) -> np.ndarray:
     """Unit vector along the specific force (the fuel surface normal, pointing up)."""
     f = np.asarray(specific_force, float)
-    norm = float(np.linalg.norm(f))
+    norm = ordered_norm(f)
     if not norm > 0.0:
         raise ValueError("zero specific force (free fall): the fuel surface is undefined")
     return f / norm
@@ -40,7 +47,7 @@ def cut(poly: Polyhedron, up, height: float):
     ordered counter-clockwise seen from outside (the fuel surface is the last face).
     Returns None when nothing is wet."""
     up = np.asarray(up, float)
-    s = poly.vertices @ up - height
+    s = dot(poly.vertices, up) - height
     wet = s <= 0.0
     if wet.all():
         return poly.vertices, poly.faces
@@ -85,13 +92,13 @@ def _ordered_about(vertices, indices, normal) -> tuple[int, ...]:
     normal = np.asarray(normal, float)
     centre = pts.mean(axis=0)
     u = pts[0] - centre
-    norm = np.linalg.norm(u)
+    norm = ordered_norm(u)
     if norm == 0.0:
         return tuple(indices)
     u = u / norm
     v = (normal[1] * u[2] - normal[2] * u[1], normal[2] * u[0] - normal[0] * u[2],
          normal[0] * u[1] - normal[1] * u[0])
-    order = np.argsort(np.arctan2((pts - centre) @ np.asarray(v), (pts - centre) @ u))
+    order = np.argsort(np.arctan2(dot(pts - centre, v), dot(pts - centre, u)))
     return tuple(int(indices[k]) for k in order)
 
 
@@ -114,9 +121,9 @@ def height_of_volume(poly: Polyhedron, up, volume: float, capacity: float | None
     sorted vertex heights, where V is known exactly, then the cubic of that bracket is solved.
     """
     up = np.asarray(up, float)
-    levels = np.unique(poly.vertices @ up)
+    levels = np.unique(dot(poly.vertices, up))
     capacity = wet_volume(poly, up, levels[-1]) if capacity is None else capacity
-    if volume <= 0.0:
+    if volume <= RESIDUE * capacity:   # empty, or a rounding residue: the lowest vertex
         return float(levels[0])
     if volume >= capacity:
         return float(levels[-1])
@@ -140,12 +147,24 @@ def height_of_volume(poly: Polyhedron, up, volume: float, capacity: float | None
     return h
 
 
+def _cubic_through(t, y) -> tuple[float, float, float, float]:
+    """Coefficients (c3, c2, c1, c0) of the cubic through four points: Newton's divided
+    differences expanded, in plain floats (not a least-squares fit through LAPACK, whose
+    last bits depend on the CPU's BLAS kernels)."""
+    a, b, c, d = t
+    d10, d11, d12 = (y[1] - y[0]) / (b - a), (y[2] - y[1]) / (c - b), (y[3] - y[2]) / (d - c)
+    d20, d21 = (d11 - d10) / (c - a), (d12 - d11) / (d - b)
+    d3 = (d21 - d20) / (d - a)
+    return (d3, d20 - d3 * (a + b + c), d10 - d20 * (a + b) + d3 * (a * b + a * c + b * c),
+            y[0] - d10 * a + d20 * a * b - d3 * a * b * c)
+
+
 def _solve_monotone_cubic(knots, values, target) -> float:
     """Root of the cubic through (knots, values) equal to ``target`` within the bracket:
     Newton steps kept inside a shrinking bracket (bisection when a step leaves it)."""
     origin, width = knots[0], knots[-1] - knots[0]
     t = [(k - origin) / width for k in knots]          # 0, 1/3, 2/3, 1
-    c3, c2, c1, c0 = np.polyfit(t, values, 3)          # exact through the four points
+    c3, c2, c1, c0 = _cubic_through(t, [float(v) for v in values])
     low, high = 0.0, 1.0
     x = (target - values[0]) / (values[-1] - values[0])
     for _ in range(60):
@@ -190,7 +209,7 @@ def fuel_mass_properties(poly: Polyhedron, up, volume: float, density: float,
     height = height_of_volume(poly, up, volume, capacity)
     v, first, second = wet_moments(poly, up, height) if volume > 0.0 else (0.0, None, None)
     if not v > 0.0:   # empty, or a rounding residue too small to cut: a point at the bottom
-        low = poly.vertices[int(np.argmin(poly.vertices @ up))]
+        low = poly.vertices[int(np.argmin(dot(poly.vertices, up)))]
         return MassProperties(density * max(volume, 0.0), *map(float, low)), height
     # the wet volume equals the requested one to rounding; the mass is exactly rho * volume
     return from_moments(density * volume, first / v, second * (density * volume / v)), height
@@ -200,7 +219,7 @@ def heights_of_volumes(poly: Polyhedron, up, volumes, capacity: float) -> list[f
     """:func:`height_of_volume` for many volumes at one direction, sharing the exact
     volumes at the vertex heights and the cubic of each bracket (table building)."""
     up = np.asarray(up, float)
-    levels = np.unique(poly.vertices @ up)
+    levels = np.unique(dot(poly.vertices, up))
     at_levels = [wet_volume(poly, up, h) for h in levels[:-1]] + [capacity]
     at_levels[0] = 0.0
     cubics: dict[int, tuple] = {}

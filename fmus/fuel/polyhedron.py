@@ -22,6 +22,8 @@ import numpy as np
 from scipy.optimize import linprog
 from scipy.spatial import ConvexHull, HalfspaceIntersection, QhullError
 
+from ..common.ordered import dot, norm
+
 
 class TankGeometryError(ValueError):
     """A tank that is not a closed, bounded, non-degenerate convex polyhedron."""
@@ -48,15 +50,15 @@ class Polyhedron:
 
     def contains(self, points, tolerance: float = 0.0) -> np.ndarray:
         points = np.atleast_2d(points)
-        return np.all(points @ self.planes[:, :3].T <= self.planes[:, 3] + tolerance, axis=1)
+        return np.all(dot(points, self.planes[:, :3].T) <= self.planes[:, 3] + tolerance, axis=1)
 
     def moved(self, rotation=np.eye(3), translation=(0.0, 0.0, 0.0), name: str | None = None):
         """The polyhedron after the rigid motion r -> R r + t."""
         rotation = np.asarray(rotation, float)
         translation = np.asarray(translation, float)
-        normals = self.planes[:, :3] @ rotation.T
-        offsets = self.planes[:, 3] + normals @ translation
-        return Polyhedron(name or self.name, self.vertices @ rotation.T + translation,
+        normals = dot(self.planes[:, :3], rotation.T)
+        offsets = self.planes[:, 3] + dot(normals, translation)
+        return Polyhedron(name or self.name, dot(self.vertices, rotation.T) + translation,
                           self.faces, np.column_stack([normals, offsets]))
 
 
@@ -79,7 +81,7 @@ def rotation_z(angle: float) -> np.ndarray:
 def orientation(roll: float = 0.0, pitch: float = 0.0, yaw: float = 0.0) -> np.ndarray:
     """Tank-to-body rotation: yaw about z, then pitch about y, then roll about x (the
     Euler sequence of the book's section 2.1 seen as an active rotation of the tank)."""
-    return rotation_z(yaw) @ rotation_y(pitch) @ rotation_x(roll)
+    return dot(dot(rotation_z(yaw), rotation_y(pitch)), rotation_x(roll))
 
 
 # ------------------------------------------------------------------ planes -> polyhedron
@@ -92,13 +94,13 @@ def from_planes(name: str, planes) -> Polyhedron:
     rows = []
     for k, (point, normal) in enumerate(planes):
         point, normal = np.asarray(point, float), np.asarray(normal, float)
-        length = float(np.linalg.norm(normal))
+        length = norm(normal)
         if point.shape != (3,) or normal.shape != (3,) or not length > 0.0 \
                 or not np.all(np.isfinite(point)):
             raise TankGeometryError(f"tank {name}: bounding plane {k} needs a finite datum "
                                     "point and a non-zero normal (3 components each)")
         normal = normal / length
-        rows.append([*normal, float(normal @ point)])
+        rows.append([*normal, float(dot(normal, point))])
     if len(rows) < 4:
         raise TankGeometryError(f"tank {name}: {len(rows)} bounding planes cannot close a volume")
     table = np.array(rows)
@@ -123,7 +125,7 @@ def from_planes(name: str, planes) -> Polyhedron:
     vertices = _unique(points, 1e-9 * scale)
     faces, face_planes = [], []
     for normal, offset in zip(normals, offsets):
-        on = np.flatnonzero(np.abs(vertices @ normal - offset) <= 1e-8 * scale)
+        on = np.flatnonzero(np.abs(dot(vertices, normal) - offset) <= 1e-8 * scale)
         if len(on) < 3 or any(np.allclose(normal, p[:3]) for p in face_planes):
             continue  # a redundant plane touches the tank at an edge or a vertex only
         faces.append(_ordered(vertices, on, normal))
@@ -146,9 +148,9 @@ def _ordered(vertices, indices, normal) -> tuple[int, ...]:
     points = vertices[indices]
     centre = points.mean(axis=0)
     u = points[0] - centre
-    u /= np.linalg.norm(u)
+    u /= norm(u)
     v = np.cross(normal, u)
-    angles = np.arctan2((points - centre) @ v, (points - centre) @ u)
+    angles = np.arctan2(dot(points - centre, v), dot(points - centre, u))
     return tuple(int(i) for i in indices[np.argsort(angles)])
 
 
@@ -225,7 +227,7 @@ def _plane_through(p0, p1, p2, inside) -> tuple[np.ndarray, np.ndarray]:
     """The plane through three points, its normal pointing away from ``inside``."""
     p0, p1, p2 = (np.asarray(p, float) for p in (p0, p1, p2))
     normal = np.cross(p1 - p0, p2 - p0)
-    if normal @ (np.asarray(inside, float) - p0) > 0.0:
+    if dot(normal, np.asarray(inside, float) - p0) > 0.0:
         normal = -normal
     return p0, normal
 
@@ -272,11 +274,11 @@ def wing_tank(name: str, wing: WingBox, y_from: float, y_to: float) -> Polyhedro
     for point, normal in planes:
         point, normal = np.asarray(point, float), np.asarray(normal, float)
         if not (abs(point[1] - wing.side_of_body) < 1e-12 and abs(abs(normal[1]) - 1.0) < 1e-12):
-            point, normal = dihedral @ (point - kink) + kink, dihedral @ normal
+            point, normal = dot(dihedral, point - kink) + kink, dot(dihedral, normal)
         moved.append((point, normal))
     mirror = np.diag([1.0, side, 1.0])
     incidence = rotation_y(wing.incidence)
-    body = [(incidence @ (mirror @ p), incidence @ (mirror @ n)) for p, n in moved]
+    body = [(dot(incidence, dot(mirror, p)), dot(incidence, dot(mirror, n))) for p, n in moved]
     return from_planes(name, body)
 
 
@@ -288,11 +290,11 @@ def centre_wing_tank(name: str, wing: WingBox) -> Polyhedron:
     y = wing.side_of_body
     right = _box_planes(wing, 0.0, y, rear_straight=True)
     mirror = np.diag([1.0, -1.0, 1.0])
-    left = [(mirror @ np.asarray(p, float), mirror @ np.asarray(n, float)) for p, n in right]
+    left = [(dot(mirror, p), dot(mirror, n)) for p, n in right]
     keep = [right[0], left[0], right[1], right[2], left[2], right[3], left[3],
             right[5], left[5]]  # spars, skins of both halves, outer frames
     incidence = rotation_y(wing.incidence)
-    return from_planes(name, [(incidence @ np.asarray(p, float), incidence @ np.asarray(n, float))
+    return from_planes(name, [(dot(incidence, p), dot(incidence, n))
                               for p, n in keep])
 
 

@@ -26,6 +26,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..common.ordered import dot
 from .fuel_plane import heights_of_volumes, wet_moments
 from .tanks import Tank
 from .tetrahedra import from_moments
@@ -35,7 +36,8 @@ CACHE = Path(__file__).resolve().parent / "generated"
 #: theirs), relative to ``fmus/``: a change to any of them is a new cache key. Inside an
 #: FMU the bundle carries the same files byte for byte, so the FMU finds its tables.
 BUILDER_SOURCES = ("fuel/tables.py", "fuel/fuel_plane.py", "fuel/tetrahedra.py",
-                   "fuel/polyhedron.py", "fuel/tanks.py", "common/mass_properties.py")
+                   "fuel/polyhedron.py", "fuel/tanks.py", "common/mass_properties.py",
+                   "common/ordered.py")
 
 
 @dataclass(frozen=True)
@@ -95,7 +97,7 @@ def tank_table(tank: Tank, grid: Grid) -> np.ndarray:
             heights = heights_of_volumes(tank.shape, up, fills * tank.capacity, tank.capacity)
             for k, height in enumerate(heights):
                 if k == 0:
-                    low = tank.shape.vertices[int(np.argmin(tank.shape.vertices @ up))]
+                    low = tank.shape.vertices[int(np.argmin(dot(tank.shape.vertices, up)))]
                     table[i, j, k, :3] = low
                     continue
                 v, first, second = wet_moments(tank.shape, up, height)
@@ -167,15 +169,17 @@ def cached_tables(tanks: list[Tank], grid: Grid = Grid(), build: bool = True) ->
     return tables
 
 
-def _weighed(parts, weights):
-    """``parts[0] w0 + parts[1] w1 + parts[2] w2 + parts[3] w3``, added in this order.
+def _weighed(values: np.ndarray, weights: np.ndarray) -> np.ndarray:
+    """``sum_m values[m] weights[m]`` over the first axis (four long), added in the order
+    m = 0, 1, 2, 3 (``weights`` broadcasts against ``values``).
 
     Elementwise products and sums only (each correctly rounded by IEEE 754, whatever SIMD
     width numpy uses), never a BLAS product or a numpy reduction, whose summation order
     depends on the CPU and the batch: so a tank's value is the same bits alone, in a batch,
-    blended as a column or in plain floats, on every x86-64 CPU."""
-    w0, w1, w2, w3 = weights
-    return parts[0] * w0 + parts[1] * w1 + parts[2] * w2 + parts[3] * w3
+    blended as a column or in plain floats (``a w0 + b w1 + c w2 + d w3``, the same
+    order), on every x86-64 CPU."""
+    p = values * weights
+    return p[0] + p[1] + p[2] + p[3]
 
 
 class TableModel:
@@ -200,7 +204,7 @@ class TableModel:
         self._nf = grid.fills - 1
         self._angles = None
         self._corner = (0, 0)
-        self._wtheta = self._wphi = (0.0, 0.0, 0.0, 0.0)
+        self._wtheta = self._wphi = np.zeros(4)
         self._rows = {}
         self._seen = set()
         #: every 4 x 4 x 4 block of nodes as a view: [tank, i, j, k] -> (9, 4, 4, 4)
@@ -212,9 +216,10 @@ class TableModel:
     def direction(self, theta: float, phi: float) -> None:
         if (theta, phi) == self._angles:
             return
-        i, self._wtheta = stencil((theta - self._theta0) / self._dtheta, self._n[0])
-        j, self._wphi = stencil((phi - self._phi0) / self._dphi, self._n[1])
+        i, wtheta = stencil((theta - self._theta0) / self._dtheta, self._n[0])
+        j, wphi = stencil((phi - self._phi0) / self._dphi, self._n[1])
         self._corner = (i, j)
+        self._wtheta, self._wphi = np.array(wtheta), np.array(wphi)
         self._angles = (theta, phi)
         self._rows: dict[int, list] = {}
         self._seen: set[int] = set()
@@ -222,9 +227,9 @@ class TableModel:
     def _column(self, index: int) -> list[list[float]]:
         """Tank ``index``'s whole fill column blended over the direction (n_fill rows of 9)."""
         i, j = self._corner
-        nodes = self.tables[index, i:i + 4, j:j + 4].astype(np.float64)  # (4, 4, n_fill, 9)
-        over_phi = _weighed([nodes[:, m] for m in range(4)], self._wphi)
-        return _weighed(over_phi, self._wtheta).tolist()
+        nodes = self.tables[index, i:i + 4, j:j + 4]                  # (theta, phi, fill, 9)
+        over_phi = _weighed(nodes.transpose(1, 0, 2, 3), self._wphi[:, None, None, None])
+        return _weighed(over_phi, self._wtheta[:, None, None]).tolist()
 
     def tank(self, index: int, fill: float) -> list[float]:
         """CG and inertia per unit mass of tank ``index`` at ``fill`` (0..1)."""
@@ -254,13 +259,12 @@ class TableModel:
         if fresh:
             i, j = self._corner
             self._seen.update(f[1] for f in fresh)
+            # (n, 9, theta, phi, fill) float32; the float64 weights make every product float64
             blocks = self._windows[[f[1] for f in fresh], i, j, [f[2] for f in fresh]]
-            blocks = blocks.astype(np.float64)                  # (n, 9, theta, phi, fill)
-            over_phi = _weighed([blocks[:, :, :, m] for m in range(4)], self._wphi)
-            over_theta = _weighed([over_phi[:, :, m] for m in range(4)], self._wtheta)
-            weights = np.array([f[3] for f in fresh])           # (n, 4)
-            values = _weighed([over_theta[:, :, m] for m in range(4)],
-                              [weights[:, m, None] for m in range(4)]).tolist()
+            over_phi = _weighed(blocks.transpose(3, 0, 1, 2, 4), self._wphi[:, None, None, None, None])
+            over_theta = _weighed(over_phi.transpose(2, 0, 1, 3), self._wtheta[:, None, None, None])
+            weights = np.array([f[3] for f in fresh]).T[:, :, None]      # (fill, n, 1)
+            values = _weighed(over_theta.transpose(2, 0, 1), weights).tolist()
             for (n, *_), value in zip(fresh, values):
                 out[n] = value
         return out

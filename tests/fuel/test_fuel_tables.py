@@ -180,3 +180,42 @@ def test_the_cache_key_changes_with_the_builders_source(tmp_path):
         assert tables._key(TANKS, Grid(), tmp_path) != key, name
         (tmp_path / name).write_bytes(original)
     assert tables._key(TANKS, Grid(), tmp_path) == key
+
+
+_TABLE_DIGEST = """
+import hashlib, math
+import numpy as np
+from fmus.fuel.tables import Grid, _tables_by_symmetry
+from fmus.fuel.tanks import load_fuel_data
+tanks = list(load_fuel_data().tanks.values())
+grid = Grid((math.radians(-5.0), math.radians(10.0), 3), (math.radians(-1.0), math.radians(1.0), 3), 5)
+tables = np.stack(_tables_by_symmetry(tanks, grid))
+print(hashlib.sha256(tables.tobytes()).hexdigest())
+"""
+
+
+def test_the_table_builder_gives_the_same_float64_bits_under_other_cpu_kernels():
+    """The tables are a build product embedded in the FMU: the geometry (fmus.common.ordered
+    instead of BLAS products) and the cubic of the fill search (divided differences
+    instead of polyfit's LAPACK) sum in a fixed order, so even the float64 nodes, before
+    the cast to float32, are the same bits with numpy's and OpenBLAS's other kernels."""
+    from helpers import other_cpu_kernels, run_python_under
+
+    here = run_python_under({}, _TABLE_DIGEST)
+    for environment in other_cpu_kernels():
+        assert run_python_under(environment, _TABLE_DIGEST) == here, environment
+
+
+def test_ordered_dot_adds_in_index_order():
+    from fmus.common.ordered import dot, norm
+
+    a = np.array([[1e16, 1.0, -1e16], [0.1, 0.2, 0.3]])
+    b = np.array([1.0, 1.0, 1.0])
+    assert list(dot(a, b)) == [(1e16 + 1.0) - 1e16, (0.1 + 0.2) + 0.3]   # 0.0, 0.6000000000000001
+    m = np.arange(9.0).reshape(3, 3) / 7.0
+    assert dot(m, m).tolist() == [[(m[i, 0] * m[0, j] + m[i, 1] * m[1, j]) + m[i, 2] * m[2, j]
+                                   for j in range(3)] for i in range(3)]
+    assert dot(b, m).tolist() == [(m[0, j] + m[1, j]) + m[2, j] for j in range(3)]
+    assert norm([3.0, 4.0, 12.0]) == 13.0
+    with pytest.raises(ValueError, match="shapes"):
+        dot(m, np.ones(2))
