@@ -33,6 +33,7 @@ from pathlib import Path
 from orchestrator.aircraft.flights import OPTIONS
 from orchestrator.aircraft.systems import aircraft_system, build_units, started_system, system_path
 from orchestrator.master import Master, MasterOptions
+from orchestrator.products import ensure_built
 from orchestrator.ssp import load_system
 
 MINIMUM, TARGET = 30.0, 100.0
@@ -97,6 +98,7 @@ def main() -> None:
             folder = args.fmus or build_units(Path(scratch))
             system = started_system(aircraft_system(args.engine, folder))
         else:
+            ensure_built(notice=print)          # ssp/ archives are build products
             system = load_system(system_path(args.engine))
         master = Master(system, MasterOptions(algorithm="gauss-seidel", step_size=STEP,
                                               extrapolation=args.extrapolation))

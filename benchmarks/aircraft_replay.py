@@ -31,6 +31,7 @@ import numpy as np
 from orchestrator.aircraft.flights import OPTIONS
 from orchestrator.aircraft.systems import aircraft_system, build_units, started_system, system_path
 from orchestrator.master import Master
+from orchestrator.products import ensure_built
 from orchestrator.ssp import load_system
 
 STEP = 0.02
@@ -103,6 +104,7 @@ def main() -> None:
         if args.build:
             system = started_system(aircraft_system("turbofan", build_units(Path(scratch))))
         else:
+            ensure_built(notice=print)          # ssp/ archives are build products
             system = load_system(system_path("turbofan"))
         calls = record(system, steps)
         reference = {name: np.array([c[1] for c in log if c[0] == "get"]) for name, log in calls.items()}

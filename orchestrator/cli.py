@@ -91,17 +91,9 @@ def _build(args) -> int:
 
 
 def _ssp(args) -> int:
-    from fmus.toolkit.contract import write_signal_dictionaries
+    from .products import build_all
 
-    from .ssp import generate_all
-
-    for path in write_signal_dictionaries(Path(args.dir) / "signals"):
-        print(f"wrote {path}")
-    for path in generate_all(Path(args.dir)):
-        print(f"wrote {path}")
-    from .aircraft.systems import write_systems
-    for path in write_systems(Path(args.dir)):
-        print(f"wrote {path}")
+    build_all(Path(args.dir), report=lambda path: print(f"wrote {path}"))
     return 0
 
 
@@ -252,7 +244,7 @@ def main(argv: list[str] | None = None) -> int:
     build.add_argument("--out", default="dist", help="output folder (default: dist/)")
     build.set_defaults(run=_build)
 
-    ssp = commands.add_parser("ssp", help="regenerate the files in ssp/ from their sources")
+    ssp = commands.add_parser("ssp", help="build the archives in ssp/ from their sources")
     ssp.add_argument("--dir", default=str(REPO_SSP), help="the ssp/ folder to write")
     ssp.set_defaults(run=_ssp)
 

@@ -56,3 +56,13 @@ def built(fmu_dir):
         return cache[name]
 
     return get
+
+
+@pytest.fixture(scope="session")
+def ssp_archives() -> Path:
+    """The repository's ssp/ folder with its archives (build products, not checked in):
+    built there once, as ``aerofmu ssp`` does, when missing or older than their sources
+    (orchestrator/products.py), so a session reuses what an earlier one built."""
+    from orchestrator.products import ensure_built
+
+    return ensure_built(REPO / "ssp")

@@ -2,7 +2,7 @@
 argument, file, element or component, with exit status 2 (bad input) or 1 (a failed
 run), and no traceback unless --debug asks for one (orchestrator/cli.py).
 
-The systems are the checked-in ``ssp/oscillator_pair.ssp`` and copies of it damaged here.
+The systems are the generated ``ssp/oscillator_pair.ssp`` (fixture ``ssp_archives``) and copies of it damaged here.
 """
 
 from __future__ import annotations
@@ -168,6 +168,7 @@ def patched_flags(data: bytes, local_offset: int, central_offset: int, value: in
     return bytes(data)
 
 
+@pytest.mark.usefixtures("ssp_archives")
 def test_a_bad_crc_in_the_ssp(aerofmu, tmp_path):
     path = tmp_path / "crc.ssp"
     data = repack(PAIR, None, compression=zipfile.ZIP_STORED)
@@ -176,6 +177,7 @@ def test_a_bad_crc_in_the_ssp(aerofmu, tmp_path):
                      r"\(Bad CRC-32", "run", path)
 
 
+@pytest.mark.usefixtures("ssp_archives")
 def test_unsupported_compression_and_encryption_in_the_ssp(aerofmu, tmp_path):
     stored = repack(PAIR, None, compression=zipfile.ZIP_STORED)
     (tmp_path / "ppmd.ssp").write_bytes(patched_flags(stored, 8, 10, 98))
@@ -185,6 +187,7 @@ def test_unsupported_compression_and_encryption_in_the_ssp(aerofmu, tmp_path):
     refused(aerofmu, r"secret\.ssp: .*entry 'SystemStructure\.ssd' is encrypted", "run", tmp_path / "secret.ssp")
 
 
+@pytest.mark.usefixtures("ssp_archives")
 def test_a_file_folder_clash_and_a_too_long_name_in_the_ssp(aerofmu, tmp_path):
     repack(PAIR, tmp_path / "clash.ssp", lambda e: {**e, "resources/Oscillator.fmu/x": b"x"})
     refused(aerofmu, r"clash\.ssp: .*entry 'resources/Oscillator\.fmu' is both a file and a folder",
@@ -202,6 +205,7 @@ def test_unsafe_entries_inside_an_embedded_fmu(aerofmu, tmp_path):
             with_fmu(tmp_path, None, "enc.ssp", lambda fmu: patched_flags(fmu, 6, 8, 1)))
 
 
+@pytest.mark.usefixtures("ssp_archives")
 def test_a_bad_crc_inside_an_embedded_fmu_is_found_before_anything_is_instantiated(aerofmu, tmp_path,
                                                                                    monkeypatch):
     import orchestrator.run as run_module
@@ -219,6 +223,7 @@ def test_a_bad_crc_inside_an_embedded_fmu_is_found_before_anything_is_instantiat
             "run", with_fmu(tmp_path, None, "crc.ssp", stored_and_damaged))
 
 
+@pytest.mark.usefixtures("ssp_archives")
 def test_a_model_description_without_guid(aerofmu, tmp_path):
     def no_guid(entries):
         text = entries["modelDescription.xml"].decode()
@@ -234,6 +239,7 @@ def test_a_model_description_without_guid(aerofmu, tmp_path):
     refused(aerofmu, r"has no guid", *run_pair("--replace", f"a={unpacked}"))
 
 
+@pytest.mark.usefixtures("ssp_archives")
 def test_check_swap_inspects_the_replacement_before_anything(aerofmu, tmp_path):
     evil = tmp_path / "Evil.fmu"
     repack(zipfile.ZipFile(PAIR).read("resources/Oscillator.fmu"), evil,
@@ -335,6 +341,7 @@ def test_a_checkpoint_that_is_no_zip(aerofmu, tmp_path):
     refused(aerofmu, r"junk\.zip: not a readable checkpoint", *run_pair("--resume", tmp_path / "junk.zip"))
 
 
+@pytest.mark.usefixtures("ssp_archives")
 def test_concurrent_checkpoints_never_share_a_partial_file(monkeypatch, saved_checkpoint, tmp_path):
     import os
 
@@ -369,6 +376,7 @@ def test_a_failed_run_exits_1_with_the_component(aerofmu):
     assert "failed at t = " in out and "component 'a' failed in fmi2DoStep" in out
 
 
+@pytest.mark.usefixtures("ssp_archives")
 def test_debug_shows_the_traceback_and_an_internal_error_is_one_line(aerofmu, monkeypatch, capsys):
     import orchestrator.run as run_module
 
@@ -416,3 +424,10 @@ def test_record_patterns_and_names_too_long(aerofmu, tmp_path):
             *run_pair("--output", tmp_path / ("r" * 300 + ".csv")))
     refused(aerofmu, r"File name too long", "run", tmp_path / ("s" * 300 + ".ssp"))
     refused(aerofmu, r"File name too long", *run_pair("--resume", tmp_path / ("c" * 300 + ".zip")))
+
+
+def test_a_missing_archive_of_ssp_says_to_build_it(aerofmu):
+    # the archives are build products (not checked in): a fresh clone has none yet
+    refused(aerofmu, r"ssp/not_built_yet\.ssp: no such file or folder; the archives in ssp/ are build "
+            r"products: run `aerofmu ssp`", "run", REPO / "ssp" / "not_built_yet.ssp")
+    refused(aerofmu, r"elsewhere\.ssp: no such file or folder$", "run", REPO / "elsewhere.ssp")

@@ -125,7 +125,7 @@ def _unrecorded(tmp_path_factory):
 
 
 @pytest.fixture(scope="module")
-def unrecorded(tmp_path_factory):
+def unrecorded(tmp_path_factory, ssp_archives):
     return _unrecorded(tmp_path_factory)
 
 

@@ -1,4 +1,4 @@
-"""The checked-in SSPs run unchanged in OMSimulator and agree with this master.
+"""The generated SSPs (`aerofmu ssp`) run unchanged in OMSimulator and agree with this master.
 
 NOT RUN IN CI: OMSimulator is not installed there. These tests look for it at
 ``$IMPORTERS/bin/OMSimulator`` (``IMPORTERS`` defaults to ``${TMPDIR:-/tmp}/importers``,
@@ -157,6 +157,7 @@ def test_omsimulator_refuses_a_factor_coupling_between_different_units(tmp_path,
 
 
 # ---------------------------------------------------------------- the checked-in systems
+@pytest.mark.usefixtures("ssp_archives")
 def test_the_pair_runs_in_omsimulator_and_agrees_with_this_master(tmp_path):
     path = SSP / "oscillator_pair.ssp"
     log, result = run_omsimulator(path, tmp_path, 1.0)
@@ -183,6 +184,7 @@ AIRCRAFT_SIGNALS = ("airframe.altitude", "airframe.true_airspeed", "airframe.pit
 AIRCRAFT_OPTIONS = ("--algLoopSolver=fixedpoint", "--maxLoopIteration=100")
 
 
+@pytest.mark.usefixtures("ssp_archives")
 @pytest.mark.parametrize("engine", ["turbofan", "turbojet"])
 def test_the_aircraft_run_in_omsimulator_and_agree_with_this_master(tmp_path, engine):
     # the trimmed cruise start: a consistency check (both hold the same trim), 2 s
@@ -194,6 +196,7 @@ def test_the_aircraft_run_in_omsimulator_and_agree_with_this_master(tmp_path, en
     compare(read_oms_result(result), ours(path, tmp_path, 2.0), AIRCRAFT_SIGNALS, rtol=1e-7)
 
 
+@pytest.mark.usefixtures("ssp_archives")
 def test_a_banked_start_runs_alike_in_omsimulator_and_this_master(tmp_path):
     # a dynamic case: the turbofan system started at 0.1 rad bank (not trimmed for it), so
     # the flight control rolls it back (to 0.009 rad in 10 s) while the loads swing
@@ -214,6 +217,7 @@ def test_a_banked_start_runs_alike_in_omsimulator_and_this_master(tmp_path):
         compare(oms, mine, (name,), rtol=0.0, atol=1e-8 * scale[name])
 
 
+@pytest.mark.usefixtures("ssp_archives")
 def test_a_chained_feedthrough_output_is_recorded_alike(tmp_path):
     # structure.pilot_accel_z <- airframe loads <- flight control's surface commands, all
     # direct feedthrough; OMSimulator evaluates them in dependency order, and so does this
@@ -232,6 +236,7 @@ def test_a_chained_feedthrough_output_is_recorded_alike(tmp_path):
     compare(oms, mine, ("structure.pilot_accel_z",), rtol=0.0, atol=1e-6 * scale)
 
 
+@pytest.mark.usefixtures("ssp_archives")
 def test_the_aircraft_initialise_with_omsimulators_default_loop_solver(tmp_path):
     # KINSOL probes fuel_supply = 1 + 1.5e-8; the engines take more than 1 as supply to
     # spare (counted as 1) since that failed the initialisation (docs/omsimulator.md)

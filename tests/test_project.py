@@ -21,7 +21,7 @@ def test_the_build_command_builds_every_registered_unit(tmp_path, capsys):
     assert main(["build", "NoSuchUnit", "--out", str(tmp_path)]) == 2
 
 
-def test_run_plot_and_check_swap_commands_work_on_the_checked_in_system(tmp_path, built, capsys):
+def test_run_plot_and_check_swap_commands_work_on_the_generated_system(tmp_path, built, capsys, ssp_archives):
     from orchestrator.cli import main
 
     system = str(REPO / "ssp" / "oscillator_pair.ssp")

@@ -23,6 +23,7 @@ from orchestrator.ssp import reader
 PAIR = REPO / "ssp" / "oscillator_pair.ssp"
 
 
+@pytest.mark.usefixtures("ssp_archives")
 def test_each_fmu_is_extracted_once_per_run_and_every_folder_removed(tmp_path, monkeypatch):
     monkeypatch.setattr(tempfile, "tempdir", str(tmp_path))
     extracted = []
@@ -43,6 +44,7 @@ def test_each_fmu_is_extracted_once_per_run_and_every_folder_removed(tmp_path, m
     assert list(tmp_path.iterdir()) == []
 
 
+@pytest.mark.usefixtures("ssp_archives")
 def test_the_folders_are_removed_after_a_failed_run_too(tmp_path, monkeypatch):
     monkeypatch.setattr(tempfile, "tempdir", str(tmp_path))
     system = load(PAIR)
@@ -52,6 +54,7 @@ def test_the_folders_are_removed_after_a_failed_run_too(tmp_path, monkeypatch):
     system.resources.cleanup()
 
 
+@pytest.mark.usefixtures("ssp_archives")
 @pytest.mark.parametrize("signum", [signal.SIGTERM, signal.SIGINT])
 def test_a_signal_ends_a_run_as_a_failure_does(tmp_path, signum):
     scratch = tmp_path / "tmp"

@@ -1,8 +1,8 @@
 """``aerofmu fly [FLIGHT] [--engine turbofan|turbojet]``: the whole-aircraft flights.
 
 Runs a flight of ``ssp/scenarios/flights.toml`` on ``ssp/generic_transport_<engine>.ssp``
-with this master (Gauss-Seidel, 20 ms), writes its results (HDF5) and PNG figures to
-``--out`` and prints a summary (distance, fuel burnt, CG travel, real-time factor and
+(built first, as ``aerofmu ssp`` does, when missing or older than its sources) with this
+master (Gauss-Seidel, 20 ms), writes its results (HDF5) and PNG figures to ``--out`` and prints a summary (distance, fuel burnt, CG travel, real-time factor and
 the flight's own figures). ``--list`` lists the flights.
 """
 
@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import argparse
 import math
+import sys
 from pathlib import Path
 
 
@@ -47,6 +48,12 @@ def _fly(args) -> int:
         for name, flight in flights().items():
             print(f"{name:15s} {flight.description}")
         return 0
+    from ..products import ensure_built
+    from .systems import SSP_DIR
+
+    # the archives are build products: a fresh clone (or a changed source) builds them here
+    ensure_built(SSP_DIR, notice=lambda text: print(f"aerofmu fly: {text}", file=sys.stderr,
+                                                     flush=True))
     loading = {}
     if args.payload is not None:
         loading["airframe.payload_mass"] = args.payload

@@ -3,7 +3,7 @@ and PNG figures, and summarise it.
 
 A flight names a stop time, a scenario file of input overrides, parameters set on top of
 the system's (autopilot modes), and optionally an initial condition and a loading; when
-those differ from the system's own (the checked-in archives hold the default loading and
+those differ from the system's own (the built archives hold the default loading and
 the cruise start), the trimmed start is recomputed for them before the run
 (:func:`.systems.started_system`), so every flight starts in steady flight.
 """
@@ -90,7 +90,7 @@ class FlightResult:
 
 def prepared_system(engine: str, flight: Flight, loading: dict | None = None,
                     ssp_dir: Path = SSP_DIR, system: System | None = None) -> System:
-    """The engine's aircraft system (``system``, or the checked-in archive), trimmed for
+    """The engine's aircraft system (``system``, or the built archive), trimmed for
     the flight's start and loading."""
     system = system or load_system(system_path(engine, ssp_dir))
     loading = {**flight.loading, **(loading or {})}
@@ -105,7 +105,7 @@ def fly(name: str, engine: str = "turbofan", out: Path = Path("flights"), *,
         stop_time: float | None = None, system: System | None = None) -> FlightResult:
     """Run flight ``name`` with ``engine``; results and figures under ``out``.
 
-    ``system``: the aircraft system to fly instead of the checked-in archive (started
+    ``system``: the aircraft system to fly instead of the built archive (started
     trimmed for the default loading and cruise, as :func:`.systems.started_system` gives).
     """
     catalogue_flights = flights(catalogue)

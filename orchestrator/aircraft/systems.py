@@ -7,7 +7,7 @@ replaces both engines with ``Turbojet.fmu`` through the swap machinery
 (``orchestrator.swap``), which checks the replacement against the ports it takes over.
 :func:`started_system` puts a loading and an initial condition on a system and the
 trimmed start on top (:mod:`.trimmed_start`). :func:`write_systems` writes the two
-checked-in archives, FMUs embedded, with the default loading and the cruise start, and
+archives (build products), FMUs embedded, with the default loading and the cruise start, and
 beside them the two parameter sets as SSV files (``ssp/params/``) that ``aerofmu run
 --parameter-set`` and ``aerofmu fly`` apply to either system.
 """

@@ -1,4 +1,4 @@
-"""``generate_all``: the checked-in ``ssp/*.ssp`` files, written from ``ssp/src/*.toml``.
+"""``generate_all``: the ``ssp/*.ssp`` files (build products), written from ``ssp/src/*.toml``.
 
 Checked-in archives are self-contained: every FMU is embedded, so they run as they are
 in this master, in libcosim and in fmpy.ssp (which look only inside the archive). A

@@ -1,7 +1,7 @@
 """Connections that other masters would not run as this one does.
 
 This master converts units and applies ``ssc:LinearTransformation``; the others that run
-the checked-in SSPs do less (each checked in its source):
+the generated SSPs do less (each checked in its source):
 
 * OMSimulator 3.0 refuses a connection between connectors whose units have different
   SI exponents, ``suppressUnitConversion`` or not ("Unit mismatch in connection",

@@ -35,7 +35,10 @@ def load_system(path: str | Path, *, ignore_unknown_parameters: bool = False) ->
     """
     path = Path(path)
     if not path.exists():
-        raise SystemDefinitionError(f"{path}: no such file or folder")
+        from ..products import SSP_DIR
+        hint = ("; the archives in ssp/ are build products: run `aerofmu ssp` to build them"
+                if path.suffix.lower() == ".ssp" and path.resolve().parent == SSP_DIR else "")
+        raise SystemDefinitionError(f"{path}: no such file or folder{hint}")
     extracted = None
     if path.is_file() and path.suffix.lower() == ".ssp":
         if not zipfile.is_zipfile(path):

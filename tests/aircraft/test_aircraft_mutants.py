@@ -10,6 +10,7 @@ derivative, the distance of a straight track, the heading change across the +-pi
 
 from __future__ import annotations
 
+import argparse
 import math
 from pathlib import Path
 from types import SimpleNamespace
@@ -482,3 +483,23 @@ def test_summary_text_lists_the_run_and_every_summary_figure(tmp_path):
     assert text[-1] == "  set-up (trimmed start) 1.0 s, total 5.0 s"
     result.run.output = None
     assert not any("distance (km)" in line for line in flights_module.summary_text(result).splitlines())
+
+
+def test_fly_builds_missing_or_stale_archives_first_with_a_one_line_notice(monkeypatch, capsys, tmp_path):
+    """A fresh clone has no ssp/*.ssp (build products): `aerofmu fly` builds them, saying
+    so in one line, then flies; with current archives it builds nothing."""
+    from orchestrator import products
+    from orchestrator.aircraft import cli as fly_cli
+
+    built, flown = [], []
+    monkeypatch.setattr(products, "build_all", lambda ssp_dir, *a, **k: built.append(ssp_dir) or [])
+    monkeypatch.setattr(flights_module, "fly", lambda *a, **k: flown.append(a) or _flight_result(tmp_path / "f.csv"))
+    monkeypatch.setattr(flights_module, "summary_text", lambda result: "summary")
+    args = argparse.Namespace(list=False, payload=None, fuel=None, flight="cruise", engine="turbofan",
+                              out=str(tmp_path), progress=False, stop_time=None)
+    for current in (False, True):
+        monkeypatch.setattr(products, "is_current", lambda ssp_dir, current=current: current)
+        fly_cli._fly(args)
+    err = capsys.readouterr().err
+    assert built == [flights_module.SSP_DIR] and len(flown) == 2
+    assert err.count("\n") == 1 and err.startswith("aerofmu fly: ") and "building them" in err

@@ -1,4 +1,4 @@
-"""The checked-in aircraft archives run unchanged in libcosim (libcosimpy) and agree with
+"""The generated aircraft archives run unchanged in libcosim (libcosimpy) and agree with
 this master on the same schedule (fmpy.ssp: not yet, see orchestrator/aircraft/README.md).
 
 libcosim's fixed-step algorithm is Jacobi with held inputs, so this master runs Jacobi with
@@ -22,6 +22,7 @@ SIGNALS = ("airframe.altitude", "airframe.true_airspeed", "engine_1.net_thrust",
 STEPS = 100      # 2 s at the archives' 20 ms
 
 
+@pytest.mark.usefixtures("ssp_archives")
 @pytest.mark.parametrize("engine", ("turbofan", "turbojet"))
 def test_libcosim_runs_the_aircraft_archive_and_agrees_with_this_master(engine, tmp_path):
     path = system_path(engine)

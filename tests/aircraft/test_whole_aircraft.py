@@ -9,7 +9,7 @@ with this master, and the results are checked against independent references:
 * the structure's static deflection for the wing-tip deflection in cruise.
 
 The systems are built from the units of this checkout (the session's FMUs), started trimmed
-for the default loading and cruise exactly as `aerofmu ssp` writes the checked-in archives.
+for the default loading and cruise exactly as `aerofmu ssp` writes the archives.
 Each flight runs once per engine (a session fixture); the tests read its results.
 """
 

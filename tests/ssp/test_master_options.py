@@ -59,6 +59,7 @@ def test_a_system_without_settings_runs_with_the_masters_defaults(pair_fmus):
     assert (result.report["algorithm"], result.report["extrapolation"]) == ("gauss-seidel", 0)
 
 
+@pytest.mark.usefixtures("ssp_archives")
 def test_the_aircraft_archives_carry_the_flights_own_settings():
     # a consistency check between the archive and orchestrator.aircraft.flights.OPTIONS
     for engine in ("turbofan", "turbojet"):

@@ -83,6 +83,7 @@ def test_libcosim_applies_the_written_linear_transformation(tmp_path, engine_fmu
     np.testing.assert_allclose(force, -3.0 * thrust + 0.5, rtol=REL)
 
 
+@pytest.mark.usefixtures("ssp_archives")
 def test_the_checked_in_archive_runs_unchanged_in_all_three_masters(tmp_path, libcosim_pair):
     from orchestrator.master import MasterOptions
     from orchestrator.results import read_results

@@ -19,12 +19,13 @@ from types import SimpleNamespace
 import pytest
 from lxml import etree
 
+from orchestrator.products import ARCHIVES
 from orchestrator.ssp import SystemBuilder, load_system, write_ssp
 from orchestrator.ssp.portability import portability_problems
 from orchestrator.system import Component, Connection, Connector, System, SystemDefinitionError
 from .helpers import REPO
 
-GENERATED = sorted((REPO / "ssp").glob("*.ssp"))
+GENERATED = [REPO / "ssp" / name for name in ARCHIVES]   #: built by the ssp_archives fixture
 
 
 def _system(start_unit, end_unit, factor=1.0, offset=0.0):
@@ -126,11 +127,12 @@ def test_the_writer_warns_about_each_such_connection(tmp_path, oscillator_fmu, c
     assert "connection b.x -> a.force: m -> N are different quantities" in messages[1]
 
 
-def test_the_generated_systems_are_all_here():
-    assert [p.name for p in GENERATED] == ["generic_transport_turbofan.ssp", "generic_transport_turbojet.ssp",
-                                           "oscillator_pair.ssp"]
+def test_the_generated_systems_are_all_here(ssp_archives):
+    assert sorted(p.name for p in ssp_archives.glob("*.ssp")) == [
+        "generic_transport_turbofan.ssp", "generic_transport_turbojet.ssp", "oscillator_pair.ssp"]
 
 
+@pytest.mark.usefixtures("ssp_archives")
 @pytest.mark.parametrize("path", GENERATED, ids=lambda p: p.stem)
 def test_every_generated_system_runs_alike_in_every_master(path):
     """OMSimulator's SimulationInformation at the OSP base step; no connection between
