@@ -27,7 +27,7 @@ from conftest import TESTS
 from fmus.registry import UNITS
 from fmus.toolkit.build import BuildError, build_fmu, load_unit
 from fmus.toolkit.reference import (LS_FOLDER, MANIFEST, compare, input_table, load_case,
-                                    output_units, read_csv, read_opt, shipped_files,
+                                    output_units, read_csv, read_opt, shipped_files, stimulus,
                                     unit_reference_folder)
 from orchestrator.archive import extract
 
@@ -125,7 +125,8 @@ def test_shipped_files_read_by_fmpy_match_the_case_and_the_model_description(bui
     stimuli = fmpy.util.read_csv(str(ref / f"{name}_in.csv"))
     for column in stimuli.dtype.names[1:]:
         assert variables[column].causality == "input"
-        start = float(variables[column].start)  # the start value as the XML states it
+        # the start value as the XML states it, rounded as the stimuli's starts are
+        start = stimulus(float(variables[column].start))
         for t, increment in case.inputs[column]:
             at = np.flatnonzero(stimuli["time"] == t)
             assert at.size == 1 and stimuli[column][at[0]] == start + increment
@@ -432,6 +433,32 @@ def test_the_stimuli_beside_the_readme_do_not_depend_on_the_last_bit_of_a_start_
         starts = {n: math.nextafter(float(ports[n].start), toward) if ports[n].start else 0.0
                   for n in case.inputs}   # a zero start is a literal, not computed
         assert csv_bytes(input_table(case, starts)) == committed, (name, toward)
+
+
+_ENGINE_STIMULI = """
+from fmus.registry import UNITS
+from fmus.toolkit.build import load_unit
+from fmus.toolkit.reference import csv_bytes, input_table, load_case, unit_reference_folder
+for name in ("Turbofan", "Turbojet"):
+    cls = load_unit(UNITS[name])[0]
+    ports = cls.ports.by_name()
+    case = load_case(unit_reference_folder(UNITS[name]) / f"{name}_case.toml")
+    table = input_table(case, {n: float(ports[n].start) for n in case.inputs})
+    print(name, repr(ports["throttle"].start), csv_bytes(table).hex())
+"""
+
+
+def test_the_engines_stimuli_are_the_same_under_other_cpu_kernels():
+    """The trimmed throttle itself differs in its last bits with numpy's and OpenBLAS's
+    kernels (here 0.7993135575535053 against ...057 with the baseline kernels); the
+    stimuli written from it are the committed files under every kernel."""
+    from helpers import other_cpu_kernels, run_python_under
+
+    for environment in [{}] + other_cpu_kernels():
+        for line in run_python_under(environment, _ENGINE_STIMULI).splitlines():
+            name, _, data = line.split()
+            committed = (unit_reference_folder(UNITS[name]) / f"{name}_in.csv").read_bytes()
+            assert bytes.fromhex(data) == committed, (name, environment)
 
 
 def test_build_without_reference_ships_no_extra_folder(tmp_path):
