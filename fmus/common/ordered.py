@@ -19,12 +19,12 @@ def dot(a, b) -> np.ndarray:
     """``a @ b`` (1-D or 2-D operands, as numpy's), the inner sum in index order."""
     a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
     left = a[None, :] if a.ndim == 1 else a
-    right = b[:, None] if b.ndim == 1 else b
-    if left.shape[-1] != right.shape[0]:
+    if left.shape[1] != b.shape[0]:
         raise ValueError(f"dot: shapes {a.shape} and {b.shape} do not match")
-    out = left[:, 0, None] * right[0]
-    for k in range(1, left.shape[-1]):
-        out = out + left[:, k, None] * right[k]
+    # left[:, k, None] * b[k]: an (M, 1) column times row k of b, or times b's k-th value
+    out = left[:, 0, None] * b[0]
+    for k in range(1, left.shape[1]):
+        out = out + left[:, k, None] * b[k]
     if b.ndim == 1:
         out = out[:, 0]
     if a.ndim == 1:
