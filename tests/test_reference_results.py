@@ -25,9 +25,9 @@ import pytest
 
 from conftest import TESTS
 from fmus.registry import UNITS
-from fmus.toolkit.build import BuildError, build_fmu
+from fmus.toolkit.build import BuildError, build_fmu, load_unit
 from fmus.toolkit.reference import (LS_FOLDER, MANIFEST, compare, input_table, load_case,
-                                    output_units, read_csv, read_opt, shipped_files,
+                                    output_units, read_csv, read_opt, shipped_files, stimulus,
                                     unit_reference_folder)
 from orchestrator.archive import extract
 
@@ -125,7 +125,8 @@ def test_shipped_files_read_by_fmpy_match_the_case_and_the_model_description(bui
     stimuli = fmpy.util.read_csv(str(ref / f"{name}_in.csv"))
     for column in stimuli.dtype.names[1:]:
         assert variables[column].causality == "input"
-        start = float(variables[column].start)  # the start value as the XML states it
+        # the start value as the XML states it, rounded as the stimuli's starts are
+        start = stimulus(float(variables[column].start))
         for t, increment in case.inputs[column]:
             at = np.flatnonzero(stimuli["time"] == t)
             assert at.size == 1 and stimuli[column][at[0]] == start + increment
@@ -391,6 +392,73 @@ def test_input_table_interpolates_the_union_of_breakpoints():
     assert list(table["time"]) == [0.0, 0.2, 0.4, 1.0]
     assert table["a"] == pytest.approx([10.0, 10.2, 10.4, 11.0], rel=1e-15)
     assert list(table["b"]) == [-1.0, -1.0, 1.0, 1.0]
+
+
+def test_a_computed_start_value_drives_and_is_written_as_the_same_rounded_stimulus():
+    """The engines' start throttle is solved at import; its last bits differ between CPUs
+    (0.7993135575535052 here, ...053 on another machine). Start values are rounded to
+    STIMULUS_DIGITS significant digits before use, so both give the same table, and what
+    is written (repr) is exactly what drives the FMU."""
+    import math
+
+    from fmus.toolkit.reference import STIMULUS_DIGITS, ReferenceCase, csv_bytes, read_csv
+
+    case = ReferenceCase("x", 1.0, 0.02, 1e-6, {"throttle": ((0.0, 0.0), (0.5, 0.0), (0.52, 0.1), (1.0, 0.1))})
+    start = 0.7993135575535052
+    tables = [input_table(case, {"throttle": v}) for v in (start, math.nextafter(start, 1.0),
+                                                           math.nextafter(start, 0.0))]
+    assert all(t.tobytes() == tables[0].tobytes() for t in tables)
+    assert list(tables[0]["throttle"]) == [0.799313557554, 0.799313557554, 0.799313557554 + 0.1,
+                                           0.799313557554 + 0.1]
+    _, rows = read_csv(csv_bytes(tables[0]))
+    assert rows[:, 1].tobytes() == tables[0]["throttle"].tobytes()   # written == used, bit for bit
+    assert STIMULUS_DIGITS == 12
+
+
+@names
+def test_the_stimuli_beside_the_readme_do_not_depend_on_the_last_bit_of_a_start_value(name):
+    """The committed stimuli are what the case gives with every start value one ulp off
+    either way (another CPU's trim), byte for byte."""
+    import math
+
+    from fmus.toolkit.reference import csv_bytes
+
+    cls = load_unit(UNITS[name])[0]
+    case = load_case(unit_reference_folder(UNITS[name]) / f"{name}_case.toml")
+    if not case.inputs:
+        pytest.skip(f"{name} moves no input")
+    ports = cls.ports.by_name()
+    committed = (unit_reference_folder(UNITS[name]) / f"{name}_in.csv").read_bytes()
+    for toward in (math.inf, -math.inf):
+        starts = {n: math.nextafter(float(ports[n].start), toward) if ports[n].start else 0.0
+                  for n in case.inputs}   # a zero start is a literal, not computed
+        assert csv_bytes(input_table(case, starts)) == committed, (name, toward)
+
+
+_ENGINE_STIMULI = """
+from fmus.registry import UNITS
+from fmus.toolkit.build import load_unit
+from fmus.toolkit.reference import csv_bytes, input_table, load_case, unit_reference_folder
+for name in ("Turbofan", "Turbojet"):
+    cls = load_unit(UNITS[name])[0]
+    ports = cls.ports.by_name()
+    case = load_case(unit_reference_folder(UNITS[name]) / f"{name}_case.toml")
+    table = input_table(case, {n: float(ports[n].start) for n in case.inputs})
+    print(name, repr(ports["throttle"].start), csv_bytes(table).hex())
+"""
+
+
+def test_the_engines_stimuli_are_the_same_under_other_cpu_kernels():
+    """The trimmed throttle itself differs in its last bits with numpy's and OpenBLAS's
+    kernels (here 0.7993135575535053 against ...057 with the baseline kernels); the
+    stimuli written from it are the committed files under every kernel."""
+    from helpers import other_cpu_kernels, run_python_under
+
+    for environment in [{}] + other_cpu_kernels():
+        for line in run_python_under(environment, _ENGINE_STIMULI).splitlines():
+            name, _, data = line.split()
+            committed = (unit_reference_folder(UNITS[name]) / f"{name}_in.csv").read_bytes()
+            assert bytes.fromhex(data) == committed, (name, environment)
 
 
 def test_build_without_reference_ships_no_extra_folder(tmp_path):

@@ -25,6 +25,7 @@ from orchestrator.ssp import reader
 PAIR = REPO / "ssp" / "oscillator_pair.ssp"
 
 
+@pytest.mark.usefixtures("ssp_archives")
 def test_each_fmu_is_extracted_once_per_run_and_every_folder_removed(tmp_path, monkeypatch):
     monkeypatch.setattr(tempfile, "tempdir", str(tmp_path))
     extracted = []
@@ -45,6 +46,7 @@ def test_each_fmu_is_extracted_once_per_run_and_every_folder_removed(tmp_path, m
     assert list(tmp_path.iterdir()) == []
 
 
+@pytest.mark.usefixtures("ssp_archives")
 def test_the_folders_are_removed_after_a_failed_run_too(tmp_path, monkeypatch):
     monkeypatch.setattr(tempfile, "tempdir", str(tmp_path))
     system = load(PAIR)
@@ -78,6 +80,7 @@ def _until_stepping(process: subprocess.Popen, written) -> None:
     assert process.poll() is None, process.communicate()
 
 
+@pytest.mark.usefixtures("ssp_archives")
 @pytest.mark.parametrize("signum", [signal.SIGTERM, signal.SIGINT])
 def test_a_signal_ends_a_run_as_a_failure_does(tmp_path, signum):
     scratch = tmp_path / "tmp"

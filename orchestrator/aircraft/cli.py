@@ -1,11 +1,12 @@
 """``aerofmu fly [FLIGHT] [--engine turbofan|turbojet]``: the whole-aircraft flights.
 
 Runs a flight of ``ssp/scenarios/flights.toml`` on ``ssp/generic_transport_<engine>.ssp``
-with this master (Gauss-Seidel, 20 ms), writes its results (HDF5), its PNG figures and a
-summary page to ``--out`` and prints a summary (distance along the track, fuel burnt, CG
-travel, each engine's TSFC, real-time factor and the flight's figures of merit).
-``--list`` lists the flights; ``--single-rate`` steps every unit at the macro step
-instead of the system's rates.
+(built first, as ``aerofmu ssp`` does, when missing or older than its sources) with this
+master (Gauss-Seidel, 20 ms), writes its results (HDF5), its PNG figures and a summary
+page to ``--out`` and prints a summary (distance along the track, fuel burnt, CG travel,
+each engine's TSFC, real-time factor and the flight's figures of merit). ``--list`` lists
+the flights; ``--single-rate`` steps every unit at the macro step instead of the
+system's rates.
 """
 
 from __future__ import annotations
@@ -58,6 +59,12 @@ def _fly(args) -> int:
         for name, flight in flights().items():
             print(f"{name:15s} {flight.description}")
         return 0
+    from ..products import ensure_built
+    from .systems import SSP_DIR
+
+    # the archives are build products: a fresh clone (or a changed source) builds them here
+    ensure_built(SSP_DIR, notice=lambda text: print(f"aerofmu fly: {text}", file=sys.stderr,
+                                                     flush=True))
     loading = {}
     if args.payload is not None:
         loading["airframe.payload_mass"] = args.payload
