@@ -20,6 +20,8 @@ from conftest import REPO
 from test_cli_errors import aerofmu  # noqa: F401  (the fixture: status, stdout, stderr in a scratch folder)
 
 PAIR = REPO / "ssp" / "oscillator_pair.ssp"
+#: the archives in ssp/ are build products (tests/conftest.py builds them when missing)
+pytestmark = pytest.mark.usefixtures("ssp_archives")
 
 
 def _not_toml(tmp_path: Path) -> Path:
