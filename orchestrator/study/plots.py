@@ -1,0 +1,158 @@
+"""The study's figures (PNG, in ``OUT/plots/``): each output against each varied input
+with its least-squares trend line, the sensitivity ranking (standardised regression
+coefficients), and the Monte Carlo envelope (percentiles over the runs) of chosen time
+series.
+
+Standardised regression coefficients: the least-squares fit of each output, in standard
+deviations, on all the inputs, in standard deviations; a coefficient is the output's
+change, in its standard deviations, per standard deviation of that input with the others
+held. They rank inputs only as far as the output is near linear in them: the fit's R^2 is
+printed beside them (near 1: the ranking holds; far below: use a variance-based method).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from ..results import read_results
+from .table import OK, run_file
+
+PERCENTILES = (5, 25, 50, 75, 95)
+#: the flight summaries drawn against the inputs (the table holds them all)
+FLIGHT_PLOTTED = ("fuel burnt (kg)", "distance (km)", "CG travel x (mm)")
+
+
+def _matrix(rows: list[dict], inputs: list[str], outputs: list[str]):
+    ok = [r for r in rows if r["status"] in OK]
+    x = np.array([[r[i] for i in inputs] for r in ok], dtype=float).reshape(len(ok), len(inputs))
+    y = np.array([[r.get(o, np.nan) for o in outputs] for r in ok], dtype=float).reshape(len(ok), len(outputs))
+    return x, y
+
+
+def sensitivity(rows: list[dict], inputs: list[str], outputs: list[str]) -> dict[str, dict]:
+    """Per output: each input's standardised regression coefficient, and the fit's R^2
+    (key ``"R^2"``); outputs that do not vary (or too few runs) are left out."""
+    x, y = _matrix(rows, inputs, outputs)
+    result = {}
+    sx = x.std(axis=0)
+    if len(x) < len(inputs) + 2 or np.any(sx == 0):
+        return result
+    zx = (x - x.mean(axis=0)) / sx
+    for j, name in enumerate(outputs):
+        column = y[:, j]
+        if not np.all(np.isfinite(column)) or column.std() == 0:
+            continue
+        zy = (column - column.mean()) / column.std()
+        coefficients = np.linalg.lstsq(zx, zy, rcond=None)[0]
+        residual = zy - zx @ coefficients
+        result[name] = {**dict(zip(inputs, map(float, coefficients))),
+                        "R^2": float(1.0 - residual @ residual / (zy @ zy))}
+    return result
+
+
+def _plotted_outputs(result) -> list[str]:
+    names = [o.name for o in result.study.outputs]
+    if result.study.flight_summary:
+        names += list(FLIGHT_PLOTTED)
+    return names
+
+
+def scatter(result, path: Path) -> Path | None:
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    inputs = [i.name for i in result.study.inputs]
+    outputs = _plotted_outputs(result)
+    x, y = _matrix(result.rows, inputs, outputs)
+    if not len(x):
+        return None
+    fig, axes = plt.subplots(len(outputs), len(inputs), squeeze=False, sharex="col",
+                             figsize=(3.2 * len(inputs) + 0.8, 2.4 * len(outputs) + 0.6))
+    for j, output in enumerate(outputs):
+        for i, name in enumerate(inputs):
+            ax = axes[j][i]
+            good = np.isfinite(y[:, j])
+            ax.plot(x[good, i], y[good, j], "o", ms=3.5, alpha=0.7)
+            if good.sum() >= 2 and np.ptp(x[good, i]) > 0:
+                slope, intercept = np.polyfit(x[good, i], y[good, j], 1)
+                ends = np.array([x[good, i].min(), x[good, i].max()])
+                ax.plot(ends, slope * ends + intercept, "r-", lw=1.2, label=f"slope {slope:.4g}")
+                ax.legend(fontsize=7, loc="best")
+            if j == len(outputs) - 1:
+                ax.set_xlabel(name, fontsize=8)
+            if i == 0:
+                ax.set_ylabel(output, fontsize=8)
+            ax.tick_params(labelsize=7)
+            ax.grid(alpha=0.3)
+    fig.suptitle(f"{result.study.name}: outputs against inputs ({len(x)} runs), least-squares lines")
+    fig.tight_layout()
+    fig.savefig(path, dpi=90)
+    plt.close(fig)
+    return path
+
+
+def ranking(result, path: Path) -> Path | None:
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    inputs = [i.name for i in result.study.inputs]
+    table = sensitivity(result.rows, inputs, _plotted_outputs(result))
+    if not table:
+        return None
+    fig, axes = plt.subplots(1, len(table), squeeze=False, figsize=(3.6 * len(table) + 1.5, 0.45 * len(inputs) + 1.8))
+    for ax, (output, values) in zip(axes[0], table.items()):
+        order = sorted(inputs, key=lambda n: abs(values[n]))
+        ax.barh(order, [values[n] for n in order], color=["C3" if values[n] < 0 else "C0" for n in order])
+        ax.axvline(0.0, color="k", lw=0.8)
+        ax.set_title(f"{output}\nR^2 = {values['R^2']:.3f}", fontsize=9)
+        ax.tick_params(labelsize=8)
+        ax.set_xlabel("standardised regression coefficient", fontsize=8)
+        ax.grid(alpha=0.3, axis="x")
+    fig.suptitle(f"{result.study.name}: sensitivity ranking (largest magnitude on top)")
+    fig.tight_layout()
+    fig.savefig(path, dpi=90)
+    plt.close(fig)
+    return path
+
+
+def envelope(result, signals: tuple[str, ...], path: Path) -> Path | None:
+    """Percentile bands of each signal over the completed runs, on the first run's times."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    files = [run_file(result.out, r["case"]) for r in result.rows if r["status"] in OK]
+    files = [f for f in files if f.is_file()]
+    if not signals or not files:
+        return None
+    runs = [read_results(f) for f in files]
+    t = runs[0].time
+    fig, axes = plt.subplots(len(signals), 1, squeeze=False, sharex=True, figsize=(8, 2.6 * len(signals) + 0.6))
+    for ax, signal in zip(axes[:, 0], signals):
+        series = np.array([np.interp(t, r.time, r[signal]) for r in runs])
+        p = np.percentile(series, PERCENTILES, axis=0)
+        ax.fill_between(t, p[0], p[4], alpha=0.25, color="C0", label="5-95 %")
+        ax.fill_between(t, p[1], p[3], alpha=0.45, color="C0", label="25-75 %")
+        ax.plot(t, p[2], "C0-", lw=1.2, label="median")
+        ax.set_ylabel(signal, fontsize=8)
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=7, loc="best")
+    axes[-1, 0].set_xlabel("time (s)")
+    fig.suptitle(f"{result.study.name}: envelope over {len(runs)} runs")
+    fig.tight_layout()
+    fig.savefig(path, dpi=90)
+    plt.close(fig)
+    return path
+
+
+def study_plots(result, prepared=None) -> list[Path]:
+    folder = Path(result.out) / "plots"
+    folder.mkdir(parents=True, exist_ok=True)
+    made = [scatter(result, folder / "outputs_vs_inputs.png"),
+            ranking(result, folder / "sensitivity.png"),
+            envelope(result, result.study.envelope, folder / "envelope.png")]
+    return [p for p in made if p is not None]
