@@ -49,7 +49,7 @@ def _sweep(args) -> int:
     inputs = [i.name for i in result.study.inputs]
     outputs = [o.name for o in result.study.outputs]
     for output, values in sensitivity(result.rows, inputs, outputs).items():
-        order = sorted(inputs, key=lambda n: -abs(values[n]))
+        order = sorted((n for n in inputs if n in values), key=lambda n: -abs(values[n]))
         print(f"  {output}: " + ", ".join(f"{n} {values[n]:+.3f}" for n in order)
               + f" (SRC, R^2 {values['R^2']:.3f})")
     if result.failed:

@@ -33,13 +33,15 @@ def _matrix(rows: list[dict], inputs: list[str], outputs: list[str]):
 
 def sensitivity(rows: list[dict], inputs: list[str], outputs: list[str]) -> dict[str, dict]:
     """Per output: each input's standardised regression coefficient, and the fit's R^2
-    (key ``"R^2"``); outputs that do not vary (or too few runs) are left out."""
+    (key ``"R^2"``), over the completed runs; inputs and outputs that do not vary among
+    them are left out, and everything with fewer runs than inputs + 2."""
     x, y = _matrix(rows, inputs, outputs)
     result = {}
-    sx = x.std(axis=0)
-    if len(x) < len(inputs) + 2 or np.any(sx == 0):
+    varied = [k for k in range(len(inputs)) if len(x) and x[:, k].std() > 0]
+    inputs, x = [inputs[k] for k in varied], x[:, varied]
+    if not inputs or len(x) < len(inputs) + 2:
         return result
-    zx = (x - x.mean(axis=0)) / sx
+    zx = (x - x.mean(axis=0)) / x.std(axis=0)
     for j, name in enumerate(outputs):
         column = y[:, j]
         if not np.all(np.isfinite(column)) or column.std() == 0:
@@ -105,7 +107,7 @@ def ranking(result, path: Path) -> Path | None:
         return None
     fig, axes = plt.subplots(1, len(table), squeeze=False, figsize=(3.6 * len(table) + 1.5, 0.45 * len(inputs) + 1.8))
     for ax, (output, values) in zip(axes[0], table.items()):
-        order = sorted(inputs, key=lambda n: abs(values[n]))
+        order = sorted((n for n in inputs if n in values), key=lambda n: abs(values[n]))
         ax.barh(order, [values[n] for n in order], color=["C3" if values[n] < 0 else "C0" for n in order])
         ax.axvline(0.0, color="k", lw=0.8)
         ax.set_title(f"{output}\nR^2 = {values['R^2']:.3f}", fontsize=9)

@@ -11,6 +11,7 @@ on; the caller counts the failures.
 
 from __future__ import annotations
 
+import collections
 import contextlib
 import dataclasses
 import hashlib
@@ -204,8 +205,8 @@ def run_study(study: Study | str | Path, *, scheduler: str | None = None, worker
             path.write_bytes(h5)
         reason = row["reason"]
         if first is not None and first["status"] not in OK:
-            reason = f"{reason} (first attempt on {first['worker']}: {first['reason']})" \
-                if row["status"] not in OK else f"retried after: {first['reason']}"
+            reason = f"{reason} (first attempt, on {first['worker']}: {first['reason']})" \
+                if row["status"] not in OK else f"retried after: {first['reason']} (on {first['worker']})"
         table.add({"case": job.index, **job.values, **row.get("summaries", {}),
                    "status": row["status"], "reason": reason, "attempts": job.attempt + 1,
                    "wall_time": row["wall_time"], "worker": row["worker"], "seed": seed,
@@ -249,8 +250,21 @@ def _run_jobs(todo: list[Job], scheduler, workers, archive_bytes, scenario_bytes
                                  workers=others if avoid and others else None,
                                  allow_other_workers=False)
 
-        pending = {submit(job): (job, None) for job in todo}
-        finished = as_completed(list(pending))
+        # at most one case per worker thread is handed to Dask at a time: a case whose
+        # task depends on the scattered archive is assigned to a worker at once, and a
+        # worker that dies takes every case assigned to it with it
+        waiting = collections.deque((job, None) for job in todo)
+        pending = {}
+        finished = as_completed()
+
+        def top_up():
+            while waiting and len(pending) < max(1, _threads(client)):
+                job, first = waiting.popleft()
+                future = submit(job, avoid=first["worker"] if first else None)
+                pending[future] = (job, first)
+                finished.add(future)
+
+        top_up()
         bar = tqdm(total=total, initial=kept, unit="run", disable=progress is False,
                    desc="study", dynamic_ncols=True)
         failed = 0
@@ -264,18 +278,16 @@ def _run_jobs(todo: list[Job], scheduler, workers, archive_bytes, scenario_bytes
                 if row["status"] not in OK and first is None:
                     bar.write(f"case {job.index} failed on {row['worker']}: {row['reason']}; "
                               "retrying it once on another worker")
-                    retry = dataclasses.replace(job, attempt=job.attempt + 1)
-                    again = submit(retry, avoid=row["worker"])
-                    pending[again] = (retry, row)
-                    finished.add(again)
-                    continue
-                failed += row["status"] not in OK
-                record(job, row, first)
-                bar.update(1)
-                bar.set_postfix_str(f"failed {failed}, running {min(len(pending), _workers(client))}")
+                    waiting.appendleft((dataclasses.replace(job, attempt=job.attempt + 1), row))
+                else:
+                    failed += row["status"] not in OK
+                    record(job, row, first)
+                    bar.update(1)
+                top_up()
+                bar.set_postfix_str(f"failed {failed}, running {len(pending)}")
         finally:
             bar.close()
 
 
-def _workers(client) -> int:
-    return len(client.scheduler_info(n_workers=-1)["workers"])
+def _threads(client) -> int:
+    return sum(w["nthreads"] for w in client.scheduler_info(n_workers=-1)["workers"].values())

@@ -82,7 +82,7 @@ class ResultsTable:
         return kept
 
     def add(self, row: dict) -> None:
-        self.rows[row["case"]] = row
+        self.rows[row["case"]] = {**dict.fromkeys(self.outputs, math.nan), **row}
         self.write()
 
     def write(self) -> Path:

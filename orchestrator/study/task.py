@@ -17,6 +17,7 @@ not finite fails the run too.
 from __future__ import annotations
 
 import hashlib
+import logging
 import os
 import tempfile
 import time
@@ -130,6 +131,9 @@ def _worker_name() -> str:
 def run_case(job: Job, archive: bytes, scenario: bytes | None = None) -> dict:
     """Run one case; a row of the results table (with the results file's bytes)."""
     started = time.perf_counter()
+    # the FMUs' messages are in the row's reason; not on the worker's stderr as well
+    if not logging.getLogger("aerofmu").handlers:
+        logging.getLogger("aerofmu").addHandler(logging.NullHandler())
     row = {"case": job.index, "attempt": job.attempt, "worker": _worker_name(),
            "status": "failed", "reason": "", "parameters": {}, "time": 0.0, "h5": None}
     if job.fault == "exit" and job.attempt == 0:

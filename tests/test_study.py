@@ -1,0 +1,282 @@
+"""Studies (``aerofmu sweep``, orchestrator/study/): the study file, the designs against
+closed forms, the summaries and sensitivities against hand-worked values, and whole
+studies on a LocalCluster of 2 workers: the oscillator pair (8 runs: a failed run with
+its reason, a killed worker's run retried elsewhere, --resume, a row reproduced bit for
+bit by ``aerofmu run``) and 4 short runs of the whole aircraft's trimmed cruise."""
+
+from __future__ import annotations
+
+import math
+import shlex
+import textwrap
+
+import h5py
+import numpy as np
+import pytest
+
+from orchestrator.cli import main
+from orchestrator.study import StudyError, load_study, read_study_table, run_study
+from orchestrator.study.designs import cases
+from orchestrator.study.plots import sensitivity
+from orchestrator.study.spec import Output
+from orchestrator.study.task import summarise
+
+from conftest import REPO
+
+
+def study_file(tmp_path, text: str, name="s.toml"):
+    path = tmp_path / name
+    path.write_text(textwrap.dedent(text))
+    return path
+
+
+def datasets(path) -> dict:
+    out = {}
+    with h5py.File(path) as f:
+        f.visititems(lambda n, o: out.__setitem__(n, o[()]) if isinstance(o, h5py.Dataset) else None)
+    return out
+
+
+# ---------------------------------------------------------------------- the study file
+@pytest.mark.parametrize("body, message", [
+    ('[study]\nsystem = "x.ssp"\nflight = "cruise"\n', "exactly one of system"),
+    ('[study]\nflight = "cruise"\n[inputs."a.m"]\nvalues = []\n', "non-empty list"),
+    ('[study]\nflight = "cruise"\n[design]\nkind = "samples"\nn = 4\n[inputs."a.m"]\n'
+     'distribution = "gamma"\n', "is not one of normal"),
+    ('[study]\nflight = "cruise"\n[design]\nkind = "samples"\nn = 4\n[inputs."a.m"]\n'
+     'distribution = "truncnormal"\nmean = 1\nstd = 1\nlow = 2\nhigh = 1\n', "must be below high"),
+    ('[study]\nflight = "cruise"\n[inputs.m]\nvalues = [1]\n', "is not COMPONENT.NAME"),
+    ('[study]\nflight = "cruise"\nstop_time = -1\n[inputs."a.m"]\nvalues = [1]\n', "stop_time: -1"),
+    ('[study]\nflight = "cruise"\n[inputs."a.m"]\nvalues = [1]\n[outputs.y]\nsignal = "a.x"\n'
+     'stat = "median"\n', "is not one of final"),
+    ('[study]\nflight = "cruise"\ncolour = 1\n', "unknown key(s) colour"),
+])
+def test_a_bad_study_file_is_refused_naming_the_key(tmp_path, body, message):
+    with pytest.raises(StudyError) as error:
+        load_study(study_file(tmp_path, body))
+    assert message in str(error.value) and "s.toml" in str(error.value)
+
+
+def test_the_command_line_refuses_a_bad_study_with_one_line_and_status_2(tmp_path, capsys):
+    path = study_file(tmp_path, '[study]\nflight = "nowhere"\n[inputs."a.m"]\nvalues = [1]\n')
+    assert main(["sweep", str(path), "--out", str(tmp_path / "o")]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.startswith("aerofmu sweep: ") and "no flight 'nowhere'" in err and "\n" not in err
+
+
+# ---------------------------------------------------------------------- designs
+HEAD = '[study]\nflight = "cruise"\n[outputs.y]\nsignal = "a.x"\n'
+
+
+def test_a_grid_is_the_full_factorial_in_order(tmp_path):
+    study = load_study(study_file(tmp_path, HEAD + '[inputs."a.m"]\nvalues = [1, 2, 3]\n'
+                                  '[inputs.k]\nparameters = ["b.k", "c.k"]\nvalues = [10, 20]\n'))
+    got = cases(study)
+    assert [c.values for c in got] == [{"a.m": m, "k": k} for m in (1, 2, 3) for k in (10, 20)]
+    assert got[3].parameters(study) == {"a.m": 2.0, "b.k": 20.0, "c.k": 20.0}
+
+
+def samples(tmp_path, sampling: str, n: int, table: str):
+    return load_study(study_file(tmp_path, HEAD + f'[design]\nkind = "samples"\nn = {n}\n'
+                                 f'sampling = "{sampling}"\nseed = 7\n' + table))
+
+
+def test_latin_hypercube_puts_one_sample_in_each_stratum(tmp_path):
+    study = samples(tmp_path, "lhs", 20, '[inputs."a.u"]\ndistribution = "uniform"\nlow = 2\nhigh = 4\n'
+                    '[inputs."a.v"]\ndistribution = "uniform"\nlow = -1\nhigh = 0\n')
+    got = cases(study)
+    for name, low in (("a.u", 2.0), ("a.v", -1.0)):
+        width = 2.0 if name == "a.u" else 1.0
+        strata = sorted(int((c.values[name] - low) / width * 20) for c in got)
+        assert strata == list(range(20))
+    assert [c.values for c in cases(study)] == [c.values for c in got]      # the seed fixes them
+
+
+def test_truncated_normal_samples_stay_inside_with_the_closed_form_mean(tmp_path):
+    mu, sigma, low, high = 1.0, 0.5, 0.8, 2.0
+    study = samples(tmp_path, "random", 4000, f'[inputs."a.t"]\ndistribution = "truncnormal"\n'
+                    f'mean = {mu}\nstd = {sigma}\nlow = {low}\nhigh = {high}\n')
+    x = np.array([c.values["a.t"] for c in cases(study)])
+    assert x.min() >= low and x.max() <= high
+    # mean of a normal truncated to [a, b] (in standard units): mu + sigma (phi(a) - phi(b)) / Z
+    a, b = (low - mu) / sigma, (high - mu) / sigma
+    phi = lambda z: math.exp(-z * z / 2) / math.sqrt(2 * math.pi)  # noqa: E731
+    cdf = lambda z: 0.5 * (1 + math.erf(z / math.sqrt(2)))           # noqa: E731
+    mean = mu + sigma * (phi(a) - phi(b)) / (cdf(b) - cdf(a))
+    # its standard deviation is below sigma: 4 standard errors of 4000 samples is < 0.032
+    assert abs(x.mean() - mean) < 4 * sigma / math.sqrt(4000)
+
+
+def test_normal_samples_have_the_stated_mean_and_deviation(tmp_path):
+    study = samples(tmp_path, "lhs", 1000, '[inputs."a.n"]\ndistribution = "normal"\nmean = 5\nstd = 2\n')
+    x = np.array([c.values["a.n"] for c in cases(study)])
+    # stratified: the sample mean is far closer than the 2/sqrt(1000) of random sampling
+    assert abs(x.mean() - 5.0) < 0.01 and abs(x.std() - 2.0) < 0.02
+
+
+# ---------------------------------------------------------------------- summaries
+class Series:
+    def __init__(self, t, **columns):
+        self.time, self.columns = np.asarray(t, dtype=float), columns
+
+    def __getitem__(self, name):
+        return np.asarray(self.columns[name], dtype=float)
+
+
+def test_summaries_against_hand_worked_values():
+    t = np.linspace(0.0, 3.0, 7)
+    series = Series(t, **{"a.x": 2 * t + 1, "b.x": -t, "c.y": (t - 1) ** 2})
+    got = summarise(series, (Output("int", ("a.x",), "integral"),     # [t^2 + t] 0..3 = 12
+                             Output("sum", ("a.x", "b.x"), "final"),    # 7 - 3
+                             Output("mean", ("a.x",), "mean"),         # linear: the midpoint, 4
+                             Output("min", ("c.y",), "min"), Output("max", ("c.y",), "max"),
+                             Output("deg", ("b.x",), "initial", 10.0, 5.0)))
+    assert got == {"int": pytest.approx(12.0, rel=1e-15), "sum": 4.0, "mean": pytest.approx(4.0, rel=1e-15),
+                   "min": 0.0, "max": 4.0, "deg": 5.0}
+
+
+def test_standardised_regression_coefficients_of_a_linear_output():
+    rng = np.random.default_rng(1)
+    x1, x2 = rng.normal(0, 2.0, 200), rng.normal(0, 0.5, 200)
+    rows = [{"status": "completed", "p": a, "q": b, "y": 3 * a - 4 * b} for a, b in zip(x1, x2)]
+    rows.append({"status": "failed", "p": 1e9, "q": 1e9, "y": float("nan")})     # left out
+    got = sensitivity(rows, ["p", "q"], ["y"])["y"]
+    sy = np.std(3 * x1 - 4 * x2)
+    assert got["p"] == pytest.approx(3 * np.std(x1) / sy, rel=1e-10)
+    assert got["q"] == pytest.approx(-4 * np.std(x2) / sy, rel=1e-10)
+    assert got["R^2"] == pytest.approx(1.0, abs=1e-12)
+
+
+# ---------------------------------------------------------------------- whole studies
+@pytest.fixture(scope="module")
+def pair_archive(tmp_path_factory):
+    from orchestrator.ssp import generate_all
+    out = tmp_path_factory.mktemp("pair")
+    return next(p for p in generate_all(REPO / "ssp", out_dir=out) if p.name == "oscillator_pair.ssp")
+
+
+PAIR = """
+[study]
+name = "pair"
+system = "{archive}"
+stop_time = 0.5
+envelope = ["a.x"]
+
+[design]
+kind = "cases"
+{cases}
+
+[inputs."a.mass"]
+[inputs."a.fail_above"]
+
+[outputs."final a.x"]
+signal = "a.x"
+[outputs."integral b.x"]
+signal = "b.x"
+stat = "integral"
+"""
+
+
+def test_a_pair_study_records_failures_retries_a_killed_worker_and_resumes(pair_archive, tmp_path, capsys):
+    values = [(1.0 + 0.25 * k, 0.5 if k == 5 else 1e9) for k in range(8)]   # case 5: FMU error
+    text = PAIR.format(archive=pair_archive, cases="\n".join(
+        f'[[design.cases]]\n"a.mass" = {m}\n"a.fail_above" = {f}' for m, f in values))
+    path = study_file(tmp_path, text)
+    out = tmp_path / "out"
+    # case 2's worker is killed (os._exit) on its first attempt
+    result = run_study(path, workers=2, out=out, progress=False, _faults={2: "exit"})
+    rows = {r["case"]: r for r in result.rows}
+    assert sorted(rows) == list(range(8))
+    failed = rows[5]
+    assert failed["status"] == "failed" and failed["attempts"] == 2
+    assert "component 'a'" in failed["reason"] and "fail_above" in failed["reason"]
+    assert "first attempt" in failed["reason"]
+    killed = rows[2]
+    assert killed["status"] == "completed" and killed["attempts"] == 2
+    assert killed["reason"].startswith("retried after: worker lost")
+    assert killed["worker"] not in killed["reason"]                 # on another worker
+    for k in (0, 1, 3, 4, 6, 7):
+        assert rows[k]["status"] == "completed" and rows[k]["attempts"] == 1
+        assert rows[k]["time"] == pytest.approx(0.5)
+    # heavier a, slower swing: a.x(0.5) of a free undamped oscillator is cos(2 pi 0.5 / sqrt(m)),
+    # the dampers' coupling moves it but not its order here
+    finals = [rows[k]["final a.x"] for k in (0, 1, 3, 4, 6, 7)]
+    assert finals == sorted(finals)
+    assert all(math.isnan(rows[5][o]) for o in ("final a.x", "integral b.x"))
+    table_rows, metadata = read_study_table(out)
+    assert metadata["archive_sha256"] and "{--param NAME=VALUE" in metadata["command"]
+    assert [p.name for p in result.plots] == ["outputs_vs_inputs.png", "sensitivity.png", "envelope.png"]
+
+    # a row alone, by the command it records: the same numbers, bit for bit
+    row = rows[3]
+    argv = shlex.split(row["command"])
+    assert argv[:2] == ["aerofmu", "run"] and argv[-2] == "--output"
+    argv[-1] = str(tmp_path / "again.h5")
+    assert main(argv[1:]) == 0
+    first, again = datasets(out / "runs" / "case_00003.h5"), datasets(tmp_path / "again.h5")
+    assert first.keys() == again.keys() and all(np.array_equal(first[k], again[k]) for k in first)
+    capsys.readouterr()
+
+    # --resume: only the failed case and the one whose results are gone run again
+    (out / "runs" / "case_00000.h5").unlink()
+    assert main(["sweep", str(path), "--workers", "2", "--out", str(out), "--resume",
+                 "--no-progress", "--no-plots"]) == 1
+    captured = capsys.readouterr()
+    assert "8 runs (2 run now), 7 completed, 1 failed" in captured.out
+    assert captured.err.strip().startswith("aerofmu sweep: 1 of 8 runs failed")
+    resumed = {r["case"]: r for r in read_study_table(out)[0]}
+    for k in (1, 2, 3, 4, 6, 7):                                  # kept as they were
+        assert resumed[k]["wall_time"] == rows[k]["wall_time"]
+    assert resumed[0]["final a.x"] == rows[0]["final a.x"]         # run again, the same
+
+
+AIRCRAFT = """
+[study]
+name = "aircraft"
+flight = "cruise"
+stop_time = 1.0
+decimation = 1
+
+[design]
+kind = "grid"
+
+[inputs."airframe.payload_mass"]
+values = [15000.0, 20000.0]
+[inputs."airframe.payload_cg_x"]
+values = [-0.5, -2.5]
+
+[outputs."fuel flow (kg/s)"]
+signal = ["engine_1.fuel_flow", "engine_2.fuel_flow"]
+stat = "mean"
+[outputs."trim tail angle (rad)"]
+signal = "airframe.trim_elevator"
+[outputs."CG x (m)"]
+signal = "airframe.cg_x"
+stat = "initial"
+"""
+
+
+def test_short_aircraft_cruises_aft_cg_burns_less_and_a_row_reproduces(tmp_path):
+    path = study_file(tmp_path, AIRCRAFT)
+    result = run_study(path, workers=2, out=tmp_path / "out", progress=False, plots=False)
+    assert not result.failed, [r["reason"] for r in result.failed]
+    rows = {(r["airframe.payload_mass"], r["airframe.payload_cg_x"]): r for r in result.rows}
+    for mass in (15000.0, 20000.0):
+        forward, aft = rows[mass, -0.5], rows[mass, -2.5]
+        # the payload moves the whole CG by its share of the mass (about 2 m x 0.2)
+        share = mass / (55000.0 + mass + 25000.0)
+        assert forward["CG x (m)"] - aft["CG x (m)"] == pytest.approx(2.0 * share, rel=0.05)
+        # aft CG: smaller tail download, less trim drag, less fuel (issue 22)
+        assert aft["fuel flow (kg/s)"] < forward["fuel flow (kg/s)"]
+        assert aft["trim tail angle (rad)"] > forward["trim tail angle (rad)"]
+        assert forward["fuel burnt (kg)"] == pytest.approx(forward["fuel flow (kg/s)"] * 1.0, rel=0.01)
+    assert rows[20000.0, -0.5]["fuel flow (kg/s)"] > rows[15000.0, -0.5]["fuel flow (kg/s)"]
+    row = rows[20000.0, -2.5]
+    parameters = __import__("json").loads(row["parameters"])
+    assert parameters["airframe.payload_cg_x"] == -2.5 and "fcs.trim_throttle" in parameters
+    argv = shlex.split(row["command"])
+    argv[-1] = str(tmp_path / "again.h5")
+    assert main(argv[1:]) == 0
+    case = row["case"]
+    first, again = datasets(tmp_path / "out" / "runs" / f"case_{case:05d}.h5"), datasets(tmp_path / "again.h5")
+    assert all(np.array_equal(first[k], again[k]) for k in first)
