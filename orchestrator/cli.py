@@ -267,7 +267,7 @@ def main(argv: list[str] | None = None) -> int:
     from .aircraft.cli import register as register_fly
     register_fly(commands, _debug_flag)
     from .study.cli import register as register_sweep
-    register_sweep(commands, _debug_flag, _whole)
+    register_sweep(commands, _debug_flag, _whole, _real)
     swap = commands.add_parser("check-swap", help="check that FMUs can replace components of a system")
     swap.add_argument("system", help="the .ssp archive, SSP folder or .ssd file")
     swap.add_argument("swaps", nargs="+", metavar="COMPONENT=FMU")

@@ -7,7 +7,10 @@ bit by ``aerofmu run``) and 4 short runs of the whole aircraft's trimmed cruise.
 from __future__ import annotations
 
 import math
+import os
 import shlex
+import subprocess
+import sys
 import textwrap
 
 import h5py
@@ -28,6 +31,22 @@ def study_file(tmp_path, text: str, name="s.toml"):
     path = tmp_path / name
     path.write_text(textwrap.dedent(text))
     return path
+
+
+def reproduce(command: str, output) -> None:
+    """Run a row's command in a fresh process, as a person would paste it (its ``env``
+    settings apply at the process's start, where BLAS reads them)."""
+    argv = shlex.split(command)
+    environment = dict(os.environ)
+    if argv[0] == "env":
+        start = argv.index("aerofmu")
+        environment.update(w.split("=", 1) for w in argv[1:start])
+        argv = argv[start:]
+    assert argv[:2] == ["aerofmu", "run"] and argv[-2] == "--output"
+    argv[-1] = str(output)
+    done = subprocess.run([sys.executable, "-m", "orchestrator.cli", *argv[1:]], env=environment,
+                          capture_output=True, text=True)
+    assert done.returncode == 0, done.stderr
 
 
 def datasets(path) -> dict:
@@ -208,11 +227,7 @@ def test_a_pair_study_records_failures_retries_a_killed_worker_and_resumes(pair_
     assert [p.name for p in result.plots] == ["outputs_vs_inputs.png", "sensitivity.png", "envelope.png"]
 
     # a row alone, by the command it records: the same numbers, bit for bit
-    row = rows[3]
-    argv = shlex.split(row["command"])
-    assert argv[:2] == ["aerofmu", "run"] and argv[-2] == "--output"
-    argv[-1] = str(tmp_path / "again.h5")
-    assert main(argv[1:]) == 0
+    reproduce(rows[3]["command"], tmp_path / "again.h5")
     first, again = datasets(out / "runs" / "case_00003.h5"), datasets(tmp_path / "again.h5")
     assert first.keys() == again.keys() and all(np.array_equal(first[k], again[k]) for k in first)
     capsys.readouterr()
@@ -274,9 +289,7 @@ def test_short_aircraft_cruises_aft_cg_burns_less_and_a_row_reproduces(tmp_path)
     row = rows[20000.0, -2.5]
     parameters = __import__("json").loads(row["parameters"])
     assert parameters["airframe.payload_cg_x"] == -2.5 and "fcs.trim_throttle" in parameters
-    argv = shlex.split(row["command"])
-    argv[-1] = str(tmp_path / "again.h5")
-    assert main(argv[1:]) == 0
+    reproduce(row["command"], tmp_path / "again.h5")
     case = row["case"]
     first, again = datasets(tmp_path / "out" / "runs" / f"case_{case:05d}.h5"), datasets(tmp_path / "again.h5")
     assert all(np.array_equal(first[k], again[k]) for k in first)

@@ -14,7 +14,7 @@ import argparse
 import os
 
 
-def register(commands, debug_flag, whole) -> None:
+def register(commands, debug_flag, whole, real) -> None:
     sweep = commands.add_parser("sweep", help="run a study (grid, cases, Monte Carlo) on Dask",
                                 description=__doc__,
                                 formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -24,6 +24,10 @@ def register(commands, debug_flag, whole) -> None:
     sweep.add_argument("--workers", type=whole(1), default=min(2, os.cpu_count() or 1),
                        help="local worker processes, one thread each (default: 2, or 1 on one core)")
     sweep.add_argument("--out", help="folder for the table, runs and plots (default: studies/NAME)")
+    sweep.add_argument("--samples", type=whole(1), metavar="N",
+                       help="draw N samples instead of the study's n (a quick check of a long study)")
+    sweep.add_argument("--stop-time", type=real(positive=True), metavar="T",
+                       help="end every run at T s instead of the study's stop time")
     sweep.add_argument("--resume", action="store_true", help="run only the cases not yet completed in --out")
     sweep.add_argument("--no-plots", dest="plots", action="store_false", help="no figures")
     sweep.add_argument("--no-progress", dest="progress", action="store_false", help="no progress bar")
@@ -39,7 +43,7 @@ def _sweep(args) -> int:
 
     result = run_study(args.study, scheduler=args.scheduler, workers=args.workers, out=args.out,
                        resume=args.resume, progress=None if args.progress else False,
-                       plots=args.plots)
+                       plots=args.plots, samples=args.samples, stop_time=args.stop_time)
     ok = len(result.rows) - len(result.failed)
     print(f"{result.study.name}: {len(result.rows)} runs ({result.ran} run now), {ok} completed, "
           f"{len(result.failed)} failed, {result.wall_time:.1f} s")

@@ -168,11 +168,23 @@ def _lost(job: Job, exc: BaseException) -> dict:
 
 def run_study(study: Study | str | Path, *, scheduler: str | None = None, workers: int = 2,
               out: str | Path | None = None, resume: bool = False, progress: bool | None = None,
-              plots: bool = True, _faults: dict | None = None) -> StudyResult:
-    """Run every case of ``study`` (missing ones only with ``resume``); see the module."""
+              plots: bool = True, samples: int | None = None, stop_time: float | None = None,
+              _faults: dict | None = None) -> StudyResult:
+    """Run every case of ``study`` (missing ones only with ``resume``); see the module.
+
+    ``samples`` and ``stop_time`` override the study file's (a quick check of a long study).
+    """
     started = time.perf_counter()
     if not isinstance(study, Study):
         study = load_study(study)
+    if samples is not None:
+        if study.design != "samples" or not (isinstance(samples, int) and samples >= 1):
+            raise StudyError(f"--samples {samples!r}: needs a samples design and a whole number >= 1")
+        study = dataclasses.replace(study, n=samples)
+    if stop_time is not None:
+        if not (isinstance(stop_time, (int, float)) and 0 < stop_time < float("inf")):
+            raise StudyError(f"--stop-time {stop_time!r} must be a positive number")
+        study = dataclasses.replace(study, stop_time=float(stop_time))
     if not (isinstance(workers, int) and workers >= 1):
         raise StudyError(f"--workers {workers!r} must be a whole number >= 1")
     out = Path(out) if out is not None else Path("studies") / study.name
@@ -184,7 +196,8 @@ def run_study(study: Study | str | Path, *, scheduler: str | None = None, worker
                 "design": design_key(study, all_cases), "kind": study.design,
                 "inputs": {i.name: list(i.parameters) for i in study.inputs},
                 "archive": str(prepared.archive), "archive_sha256": archive.sha256,
-                "command": command(prepared.base_command(), {"NAME": "VALUE"}, Path("OUTPUT.h5"))
+                "command": "env {the worker's BLAS thread settings} " + command(
+                    prepared.base_command(), {"NAME": "VALUE"}, Path("OUTPUT.h5"))
                 .replace("--param NAME=VALUE", "{--param NAME=VALUE for each of the row's parameters}")}
     inputs = [i.name for i in study.inputs]
     outputs = [o.name for o in study.outputs]
@@ -211,7 +224,8 @@ def run_study(study: Study | str | Path, *, scheduler: str | None = None, worker
                    "status": row["status"], "reason": reason, "attempts": job.attempt + 1,
                    "wall_time": row["wall_time"], "worker": row["worker"], "seed": seed,
                    "time": row["time"], "parameters": json.dumps(row["parameters"]),
-                   "command": command(base, row["parameters"], path.resolve()) if row["parameters"] else ""})
+                   "command": command(base, row["parameters"], path.resolve(), row.get("environment"))
+                   if row["parameters"] else ""})
 
     if todo:
         _run_jobs(todo, scheduler, workers, archive_bytes, scenario_bytes, record, progress,

@@ -4,7 +4,8 @@
 summaries (one column each, NaN for a failed run), ``status``, ``reason``, ``attempts``,
 ``wall_time`` (s, the whole task on its worker), ``worker``, ``seed``, ``time`` (simulated
 time reached), ``parameters`` (JSON: every parameter the run set) and ``command`` (the
-``aerofmu run`` command that reproduces it bit for bit). The table's metadata, key
+``aerofmu run`` command that reproduces it bit for bit, with the worker's BLAS thread
+settings before it). The table's metadata, key
 ``aerofmu.study``, holds the study (file, name, design, inputs, outputs), the system's
 archive with its SHA-256, and the command template. ``OUT/runs/case_NNNNN.h5`` are the
 runs' time series. The table is rewritten (to a partial file, then renamed) after every
@@ -38,10 +39,15 @@ def _text(value) -> str:
     return repr(value) if isinstance(value, float) else str(value)
 
 
-def command(base: list[str], parameters: dict, output: Path) -> str:
-    """The ``aerofmu run`` command of a run: the study's arguments, then every parameter."""
+def command(base: list[str], parameters: dict, output: Path, environment: dict | None = None) -> str:
+    """The ``aerofmu run`` command of a run: the worker's BLAS thread settings (the
+    summation order of numpy's matrix products follows the thread count: Dask's nannies
+    start workers with one thread, and so must the command), the study's arguments, then
+    every parameter."""
     words = base + [w for name, value in parameters.items()
                     for w in ("--param", f"{name}={_text(value)}")] + ["--output", str(output)]
+    if environment:
+        words = ["env", *(f"{k}={v}" for k, v in environment.items())] + words
     return shlex.join(words)
 
 

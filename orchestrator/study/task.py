@@ -28,6 +28,8 @@ import numpy as np
 
 from .spec import Output
 
+#: the environment that sets the thread count of numpy's BLAS (the order of its sums)
+BLAS_THREADS = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS")
 #: what a worker process has written and loaded, by content hash
 _FILES: dict[str, Path] = {}
 _SYSTEMS: dict = {}
@@ -135,7 +137,8 @@ def run_case(job: Job, archive: bytes, scenario: bytes | None = None) -> dict:
     if not logging.getLogger("aerofmu").handlers:
         logging.getLogger("aerofmu").addHandler(logging.NullHandler())
     row = {"case": job.index, "attempt": job.attempt, "worker": _worker_name(),
-           "status": "failed", "reason": "", "parameters": {}, "time": 0.0, "h5": None}
+           "status": "failed", "reason": "", "parameters": {}, "time": 0.0, "h5": None,
+           "environment": {k: os.environ[k] for k in BLAS_THREADS if k in os.environ}}
     if job.fault == "exit" and job.attempt == 0:
         os._exit(70)                    # a worker lost mid-run (tests)
     try:
