@@ -65,6 +65,7 @@ def scatter(result, path: Path) -> Path | None:
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+    from matplotlib.ticker import MaxNLocator
 
     inputs = [i.name for i in result.study.inputs]
     outputs = _plotted_outputs(result)
@@ -72,12 +73,20 @@ def scatter(result, path: Path) -> Path | None:
     if not len(x):
         return None
     fig, axes = plt.subplots(len(outputs), len(inputs), squeeze=False, sharex="col",
-                             figsize=(3.2 * len(inputs) + 0.8, 2.4 * len(outputs) + 0.6))
+                             figsize=(3.4 * len(inputs) + 0.8, 2.3 * len(outputs) + 0.8),
+                             layout="constrained")
     for j, output in enumerate(outputs):
         for i, name in enumerate(inputs):
             ax = axes[j][i]
             good = np.isfinite(y[:, j])
-            ax.plot(x[good, i], y[good, j], "o", ms=3.5, alpha=0.7)
+            # coloured by another input, so a grid's levels of it stay apart
+            other = (i + 1) % len(inputs)
+            points = ax.scatter(x[good, i], y[good, j], s=14, alpha=0.8,
+                                c=x[good, other] if len(inputs) > 1 else None, cmap="viridis")
+            if j == 0 and len(inputs) > 1:
+                fig.colorbar(points, ax=ax, pad=0.01).set_label(inputs[other], fontsize=7)
+            ax.ticklabel_format(axis="y", useOffset=False)
+            ax.xaxis.set_major_locator(MaxNLocator(4))
             if good.sum() >= 2 and np.ptp(x[good, i]) > 0:
                 slope, intercept = np.polyfit(x[good, i], y[good, j], 1)
                 ends = np.array([x[good, i].min(), x[good, i].max()])
@@ -90,7 +99,6 @@ def scatter(result, path: Path) -> Path | None:
             ax.tick_params(labelsize=7)
             ax.grid(alpha=0.3)
     fig.suptitle(f"{result.study.name}: outputs against inputs ({len(x)} runs), least-squares lines")
-    fig.tight_layout()
     fig.savefig(path, dpi=90)
     plt.close(fig)
     return path
@@ -105,8 +113,13 @@ def ranking(result, path: Path) -> Path | None:
     table = sensitivity(result.rows, inputs, _plotted_outputs(result))
     if not table:
         return None
-    fig, axes = plt.subplots(1, len(table), squeeze=False, figsize=(3.6 * len(table) + 1.5, 0.45 * len(inputs) + 1.8))
-    for ax, (output, values) in zip(axes[0], table.items()):
+    columns = min(3, len(table))
+    rows = -(-len(table) // columns)
+    fig, axes = plt.subplots(rows, columns, squeeze=False, layout="constrained",
+                             figsize=(4.4 * columns + 1.0, (0.35 * len(inputs) + 1.4) * rows + 0.5))
+    for ax in axes.flat[len(table):]:
+        ax.set_visible(False)
+    for ax, (output, values) in zip(axes.flat, table.items()):
         order = sorted((n for n in inputs if n in values), key=lambda n: abs(values[n]))
         ax.barh(order, [values[n] for n in order], color=["C3" if values[n] < 0 else "C0" for n in order])
         ax.axvline(0.0, color="k", lw=0.8)
@@ -115,7 +128,6 @@ def ranking(result, path: Path) -> Path | None:
         ax.set_xlabel("standardised regression coefficient", fontsize=8)
         ax.grid(alpha=0.3, axis="x")
     fig.suptitle(f"{result.study.name}: sensitivity ranking (largest magnitude on top)")
-    fig.tight_layout()
     fig.savefig(path, dpi=90)
     plt.close(fig)
     return path
@@ -133,7 +145,8 @@ def envelope(result, signals: tuple[str, ...], path: Path) -> Path | None:
         return None
     runs = [read_results(f) for f in files]
     t = runs[0].time
-    fig, axes = plt.subplots(len(signals), 1, squeeze=False, sharex=True, figsize=(8, 2.6 * len(signals) + 0.6))
+    fig, axes = plt.subplots(len(signals), 1, squeeze=False, sharex=True, layout="constrained",
+                             figsize=(8, 2.6 * len(signals) + 0.6))
     for ax, signal in zip(axes[:, 0], signals):
         series = np.array([np.interp(t, r.time, r[signal]) for r in runs])
         p = np.percentile(series, PERCENTILES, axis=0)
@@ -145,7 +158,6 @@ def envelope(result, signals: tuple[str, ...], path: Path) -> Path | None:
         ax.legend(fontsize=7, loc="best")
     axes[-1, 0].set_xlabel("time (s)")
     fig.suptitle(f"{result.study.name}: envelope over {len(runs)} runs")
-    fig.tight_layout()
     fig.savefig(path, dpi=90)
     plt.close(fig)
     return path
