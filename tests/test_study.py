@@ -77,10 +77,10 @@ def test_a_bad_study_file_is_refused_naming_the_key(tmp_path, body, message):
 
 
 def test_the_command_line_refuses_a_bad_study_with_one_line_and_status_2(tmp_path, capsys):
-    path = study_file(tmp_path, '[study]\nflight = "nowhere"\n[inputs."a.m"]\nvalues = [1]\n')
+    path = study_file(tmp_path, '[study]\nsystem = "missing.ssp"\n[inputs."a.m"]\nvalues = [1]\n')
     assert main(["sweep", str(path), "--out", str(tmp_path / "o")]) == 2
     err = capsys.readouterr().err.strip()
-    assert err.startswith("aerofmu sweep: ") and "no flight 'nowhere'" in err and "\n" not in err
+    assert err.startswith("aerofmu sweep: ") and "missing.ssp does not exist" in err and "\n" not in err
 
 
 # ---------------------------------------------------------------------- designs

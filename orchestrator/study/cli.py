@@ -38,7 +38,7 @@ def register(commands, debug_flag, whole, real) -> None:
 def _sweep(args) -> int:
     import sys
 
-    from .plots import sensitivity
+    from .plots import plotted_outputs, sensitivity
     from .runner import run_study
 
     result = run_study(args.study, scheduler=args.scheduler, workers=args.workers, out=args.out,
@@ -51,11 +51,10 @@ def _sweep(args) -> int:
     for path in result.plots:
         print(f"  figure: {path}")
     inputs = [i.name for i in result.study.inputs]
-    outputs = [o.name for o in result.study.outputs]
-    for output, values in sensitivity(result.rows, inputs, outputs).items():
+    for output, values in sensitivity(result.rows, inputs, plotted_outputs(result)).items():
         order = sorted((n for n in inputs if n in values), key=lambda n: -abs(values[n]))
         print(f"  {output}: " + ", ".join(f"{n} {values[n]:+.3f}" for n in order)
-              + f" (SRC, R^2 {values['R^2']:.3f})")
+              + f" (SRC, R^2 {values['R^2']:.3f} over {len(result.rows) - len(result.failed)} runs)")
     if result.failed:
         print(f"aerofmu sweep: {len(result.failed)} of {len(result.rows)} runs failed (their reasons "
               f"are in the reason column of {result.table})", file=sys.stderr)

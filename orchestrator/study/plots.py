@@ -54,7 +54,7 @@ def sensitivity(rows: list[dict], inputs: list[str], outputs: list[str]) -> dict
     return result
 
 
-def _plotted_outputs(result) -> list[str]:
+def plotted_outputs(result) -> list[str]:
     names = [o.name for o in result.study.outputs]
     if result.study.flight_summary:
         names += list(FLIGHT_PLOTTED)
@@ -68,7 +68,7 @@ def scatter(result, path: Path) -> Path | None:
     from matplotlib.ticker import MaxNLocator
 
     inputs = [i.name for i in result.study.inputs]
-    outputs = _plotted_outputs(result)
+    outputs = plotted_outputs(result)
     x, y = _matrix(result.rows, inputs, outputs)
     if not len(x):
         return None
@@ -110,7 +110,7 @@ def ranking(result, path: Path) -> Path | None:
     import matplotlib.pyplot as plt
 
     inputs = [i.name for i in result.study.inputs]
-    table = sensitivity(result.rows, inputs, _plotted_outputs(result))
+    table = sensitivity(result.rows, inputs, plotted_outputs(result))
     if not table:
         return None
     columns = min(3, len(table))
