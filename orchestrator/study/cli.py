@@ -21,7 +21,7 @@ def register(commands, debug_flag, whole, real) -> None:
     sweep.add_argument("study", help="the study file (TOML), e.g. ssp/studies/cg_envelope.toml")
     sweep.add_argument("--scheduler", metavar="ADDRESS",
                        help="an existing Dask scheduler, e.g. tcp://host:8786 (default: a local cluster)")
-    sweep.add_argument("--workers", type=whole(1), default=min(2, os.cpu_count() or 1),
+    sweep.add_argument("--workers", type=whole(1), default=min(2, os.cpu_count() or 1), metavar="K",
                        help="local worker processes, one thread each (default: 2, or 1 on one core)")
     sweep.add_argument("--out", help="folder for the table, runs and plots (default: studies/NAME)")
     sweep.add_argument("--samples", type=whole(1), metavar="N",
