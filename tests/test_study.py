@@ -293,3 +293,22 @@ def test_short_aircraft_cruises_aft_cg_burns_less_and_a_row_reproduces(tmp_path)
     case = row["case"]
     first, again = datasets(tmp_path / "out" / "runs" / f"case_{case:05d}.h5"), datasets(tmp_path / "again.h5")
     assert all(np.array_equal(first[k], again[k]) for k in first)
+
+
+def test_overrides_and_a_table_of_another_study_are_refused(tmp_path):
+    from orchestrator.study.designs import Case
+    from orchestrator.study.table import ResultsTable
+
+    grid = study_file(tmp_path, HEAD + '[inputs."a.m"]\nvalues = [1, 2]\n')
+    with pytest.raises(StudyError, match="--samples 4: needs a samples design"):
+        run_study(grid, samples=4, out=tmp_path / "o")
+    with pytest.raises(StudyError, match="--stop-time -1.0 must be a positive number"):
+        run_study(grid, stop_time=-1.0, out=tmp_path / "o")
+    earlier = ResultsTable(tmp_path / "t", {"design": "one", "study": "first.toml"}, ["a.m"], ["y"])
+    earlier.add({"case": 0, "a.m": 1.0, "y": 2.0, "status": "completed"})
+    with pytest.raises(StudyError, match="of another study or design"):
+        ResultsTable(tmp_path / "t", {"design": "two"}, ["a.m"], ["y"]).resume([Case(0, {"a.m": 1.0})])
+    same = ResultsTable(tmp_path / "t", {"design": "one"}, ["a.m"], ["y"])
+    with pytest.raises(StudyError, match="case 0 does not match"):
+        same.resume([Case(0, {"a.m": 3.0})])
+    assert same.resume([Case(0, {"a.m": 1.0})]) == set()     # completed, but its HDF5 is gone
