@@ -93,6 +93,15 @@ def test_a_grid_is_the_full_factorial_in_order(tmp_path):
     got = cases(study)
     assert [c.values for c in got] == [{"a.m": m, "k": k} for m in (1, 2, 3) for k in (10, 20)]
     assert got[3].parameters(study) == {"a.m": 2.0, "b.k": 20.0, "c.k": 20.0}
+    assert [c.index for c in got] == list(range(6))
+
+
+def test_a_cases_design_keeps_its_cases_in_order(tmp_path):
+    study = load_study(study_file(tmp_path, HEAD + '[inputs."a.m"]\n[inputs."b.k"]\n[design]\n'
+                                  'kind = "cases"\n[[design.cases]]\n"a.m" = 1\n"b.k" = 5\n'
+                                  '[[design.cases]]\n"a.m" = 3\n"b.k" = -1\n'))
+    assert [(c.index, c.values) for c in cases(study)] == [(0, {"a.m": 1.0, "b.k": 5.0}),
+                                                          (1, {"a.m": 3.0, "b.k": -1.0})]
 
 
 def samples(tmp_path, sampling: str, n: int, table: str):
@@ -115,7 +124,10 @@ def test_truncated_normal_samples_stay_inside_with_the_closed_form_mean(tmp_path
     mu, sigma, low, high = 1.0, 0.5, 0.8, 2.0
     study = samples(tmp_path, "random", 4000, f'[inputs."a.t"]\ndistribution = "truncnormal"\n'
                     f'mean = {mu}\nstd = {sigma}\nlow = {low}\nhigh = {high}\n')
-    x = np.array([c.values["a.t"] for c in cases(study)])
+    drawn = cases(study)
+    assert [c.index for c in drawn] == list(range(4000))
+    assert [c.values for c in drawn[:5]] == [c.values for c in cases(study)[:5]]   # the seed fixes them
+    x = np.array([c.values["a.t"] for c in drawn])
     assert x.min() >= low and x.max() <= high
     # mean of a normal truncated to [a, b] (in standard units): mu + sigma (phi(a) - phi(b)) / Z
     a, b = (low - mu) / sigma, (high - mu) / sigma
