@@ -163,7 +163,7 @@ def envelope(result, signals: tuple[str, ...], path: Path) -> Path | None:
     return path
 
 
-def study_plots(result, prepared=None) -> list[Path]:
+def study_plots(result) -> list[Path]:
     folder = Path(result.out) / "plots"
     folder.mkdir(parents=True, exist_ok=True)
     made = [scatter(result, folder / "outputs_vs_inputs.png"),

@@ -26,8 +26,6 @@ from .spec import Study, StudyError, load_study
 from .table import OK, ResultsTable, command, run_file
 from .task import Blob, Job, run_case
 
-log = logging.getLogger("aerofmu.study")
-
 
 @dataclass(frozen=True)
 class Prepared:
@@ -236,7 +234,7 @@ def run_study(study: Study | str | Path, *, scheduler: str | None = None, worker
     result = StudyResult(study, out, table.path, rows, len(todo), time.perf_counter() - started)
     if plots:
         from .plots import study_plots
-        result.plots = study_plots(result, prepared)
+        result.plots = study_plots(result)
     return result
 
 
