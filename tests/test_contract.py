@@ -22,16 +22,20 @@ NS = {"ssb": SSB_NS, "ssc": SSC_NS, "aerofmu": AEROFMU_NS}
 
 
 def read_dictionary(path: Path) -> tuple[list[dict], set[str]]:
-    """Entries (name, unit, causality, pattern, SI unit) and the FMUs that play the role."""
+    """Entries (name, type, unit, causality, pattern, SI unit; an Integer has no unit) and
+    the FMUs that play the role."""
     root = etree.parse(str(path), etree.XMLParser(resolve_entities=False, no_network=True)).getroot()
     units = {u.get("name"): SIUnit.from_base_unit_attributes(dict(u.find("ssc:BaseUnit", NS).attrib))
              for u in root.iterfind("ssb:Units/ssc:Unit", NS)}
     entries = []
     for entry in root.iterfind("ssb:DictionaryEntry", NS):
         port = entry.find("ssb:Annotations/ssc:Annotation/aerofmu:Port", NS)
-        unit = entry.find("ssc:Real", NS).get("unit")
-        entries.append({"name": entry.get("name"), "unit": unit, "si": units[unit],
-                        "causality": port.get("causality"), "pattern": port.get("pattern")})
+        real, integer = entry.find("ssc:Real", NS), entry.find("ssc:Integer", NS)
+        assert (real is None) != (integer is None), entry.get("name")
+        unit = real.get("unit") if real is not None else None
+        entries.append({"name": entry.get("name"), "type": "Real" if real is not None else "Integer",
+                        "unit": unit, "si": units.get(unit), "causality": port.get("causality"),
+                        "pattern": port.get("pattern")})
     fmus = set(root.find("ssb:Annotations/ssc:Annotation/aerofmu:Role", NS).get("fmus").split())
     return entries, fmus
 
@@ -94,5 +98,6 @@ def test_every_fmu_matches_its_role_signal_dictionary(built, name, role):
         assert matches, f"{name} lacks {entry['name']}"
         for variable in matches:
             assert variable.causality == entry["causality"], variable.name
-            assert variable.type == "Real", variable.name
-            assert parse_unit(variable.unit) == entry["si"], variable.name
+            assert variable.type == entry["type"], variable.name
+            if entry["type"] == "Real":
+                assert parse_unit(variable.unit) == entry["si"], variable.name

@@ -4,6 +4,7 @@ the operating line on the compressor map."""
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 from ..common import isa
@@ -112,3 +113,38 @@ def compressor_map_lines(engine):
     for n, (x, pr, _) in zip(cmap.speeds, cmap.lines):
         lines.append((n, [xi * p for xi, p in zip(x, pr)], list(pr)))
     return lines
+
+
+def envelope_point(system: EngineSystem, altitude: float, mach: float, idle_seconds: float = 5.0,
+                   slam_seconds: float = 12.0, h: float = 0.02) -> dict:
+    """The fuel control at one flight condition (ISA): a throttle-0 start run for
+    ``idle_seconds``, then idle-to-maximum and maximum-to-idle slams of ``slam_seconds``.
+    Returns {"idle": the thrust's largest relative departure from the steady idle start,
+    "t4": highest T4 / its limit - 1, "surge": lowest surge margin (compressor or fan),
+    "limiters": the limiters that were in control, "thrust": (idle, maximum)}."""
+    temperature, pressure = isa.temperature_pressure(altitude)
+    t4_index, limit = system.engine.turbine_inlet_index, system.control.t4_max
+    found = {"idle": 0.0, "t4": -1.0, "surge": math.inf, "limiters": set()}
+
+    def run(seconds, idle_thrust=None):
+        thrust = 0.0
+        for _ in range(round(seconds / h)):
+            system.step(h)
+            thrust = system.outputs()[0]
+            if idle_thrust is not None:
+                found["idle"] = max(found["idle"], abs(thrust / idle_thrust - 1.0))
+            found["t4"] = max(found["t4"], system.output_state[t4_index] / limit - 1.0)
+            found["surge"] = min(found["surge"], *system.surge_margins)
+            found["limiters"].add(system.limiter)
+        return thrust
+
+    system.set_inputs(pressure, temperature, mach, 0.0, 1.0)
+    system.trim()
+    idle = system.outputs()[0]
+    run(idle_seconds, idle)
+    system.set_inputs(pressure, temperature, mach, 1.0, 1.0)
+    maximum = run(slam_seconds)
+    system.set_inputs(pressure, temperature, mach, 0.0, 1.0)
+    run(slam_seconds)
+    found["thrust"] = (idle, maximum)
+    return found

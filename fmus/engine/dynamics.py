@@ -15,7 +15,7 @@ import math
 from dataclasses import replace
 
 from . import gas
-from .fuel_control import TRACKING_TIME, FuelControl
+from .fuel_control import GOVERNOR, TRACKING_TIME, FuelControl
 from .inlet import InletConditions, inlet_conditions
 from .integration import Ros2
 from .steady import SteadyStateError, solve_speed, steady_state
@@ -33,8 +33,11 @@ class EngineSystem:
         self._k = engine.speed_index
         self._kp = engine.delivery_pressure_index
         self._hp = engine.hp_speed_index
+        self._t4 = engine.turbine_inlet_index
         self._lower = engine.lower_bounds   # the integrator (last) is not bounded
         self._upper = engine.upper_bounds
+        #: the design fuel flow's heat (W): offtakes are compared against it
+        self._power_scale = engine.design_fuel_flow * engine.params["fuel_heating_value"]
         self._solver = Ros2(self._rhs, acceptable=self._acceptable)
         self.lit = True
         self.inputs = None
@@ -43,8 +46,9 @@ class EngineSystem:
 
     # --------------------------------------------------------------- inputs
     def set_inputs(self, ambient_pressure, ambient_temperature, mach, throttle, fuel_supply,
-                   fuel_flow_demand=0.0):
-        inputs = (ambient_pressure, ambient_temperature, mach, throttle, fuel_supply, fuel_flow_demand)
+                   fuel_flow_demand=0.0, customer_bleed=0.0, power_offtake=0.0):
+        inputs = (ambient_pressure, ambient_temperature, mach, throttle, fuel_supply, fuel_flow_demand,
+                  customer_bleed, power_offtake)
         if inputs == self.inputs:
             return
         if self.inputs is None or inputs[:3] != self.inputs[:3]:
@@ -53,14 +57,17 @@ class EngineSystem:
         self.demand = self.control.speed_demand(throttle, self.inlet.temperature)
         self.supply = fuel_supply
         self.fuel_flow_demand = fuel_flow_demand
+        self.load = (customer_bleed, power_offtake)
 
     # --------------------------------------------------------------- fuel
     def _fuel(self, y, integrator):
-        """(fuel burnt, fuel commanded, d integrator / dt)."""
+        """(fuel burnt, fuel commanded, d integrator / dt); the limit in control in ``limiter``."""
         if self.mode == 1:
+            self.limiter = GOVERNOR
             return self.supply * self.fuel_flow_demand if self.lit else 0.0, self.fuel_flow_demand, 0.0
-        command, d_integrator = self.control.command(
-            integrator, self.demand, y[self._k], y[self._hp], y[self._kp], self.inlet.temperature)
+        command, d_integrator, self.limiter = self.control.command(
+            integrator, self.demand, y[self._k], y[self._hp], y[self._kp], self.inlet.temperature,
+            y[self._t4])
         if not self.lit:   # flamed out: the integrator waits on the schedule for the relight
             return 0.0, command, (command - integrator) / TRACKING_TIME
         return self.supply * command, command, d_integrator
@@ -72,16 +79,26 @@ class EngineSystem:
         return y
 
     def _acceptable(self, u):
-        """Finite, above the lower bounds, temperatures within the gas data."""
-        for a, low, high in zip(u, self._lower, self._upper):
-            if not low <= a <= high:
+        """Finite, temperatures within the gas data (below the upper bounds). A state below
+        its lower bound is acceptable and held at the bound (``_project``): a starved or
+        windmilling engine runs into them by physics, where halving the step cannot help
+        (issue 18: halving to the depth limit made every windmilling step 500 times dearer)."""
+        for a, high in zip(u, self._upper):
+            if not a <= high:
                 return False
         return u[-1] == u[-1]
+
+    def _project(self, u):
+        """``u`` with every engine state below its lower bound set to the bound."""
+        for i, low in enumerate(self._lower):
+            if u[i] < low:
+                u[i] = low
+        return u
 
     def _rhs(self, u):
         y = self._state(u)
         burnt, _, d_integrator = self._fuel(y, y[-1])
-        rates = self.engine.rates(y[:-1], self.inlet, burnt)
+        rates = self.engine.rates(y[:-1], self.inlet, burnt, self.load)
         rates.append(d_integrator)
         return [r * i for r, i in zip(rates, self._inv)]
 
@@ -93,7 +110,9 @@ class EngineSystem:
             y, wf = self._steady_for_fuel(self.supply * self.fuel_flow_demand)
         else:
             corrected = self.demand / math.sqrt(self.inlet.temperature / e.design_inlet.temperature)
-            y, wf = steady_state(e, self.inlet, corrected)
+            y, wf = steady_state(e, self.inlet, corrected, load=self.load)
+            if self._limit_excess(y) > 0.0:
+                y, wf = self._steady_on_limit(y, wf)
             integrator = wf / self.supply if self.supply > 0.0 else math.inf
             high = self._schedule_high(y)
             if self.supply * high < wf:   # the governor could not hold the speed: no steady start
@@ -108,6 +127,25 @@ class EngineSystem:
         self._jacobian_inputs = None
         self._f_u = None
 
+    def _limit_excess(self, y):
+        """How far state ``y`` lies beyond the T4 and N2 limits (relative; <= 0 within)."""
+        c = self.control
+        return max(y[self._t4] / c.t4_max, y[self._hp] / c.n2_max) - 1.0
+
+    def _steady_on_limit(self, y, wf):
+        """The steady state below the demanded speed where the binding T4 or N2 limit is
+        met exactly (secant on the governed speed): the trim honours the limiters."""
+        e, k = self.engine, self._k
+        s0, g0 = y[k], self._limit_excess(y)
+        s1 = s0 * (1.0 - 0.5 * g0)
+        for _ in range(30):
+            y1, wf1 = solve_speed(e, self.inlet, s1, y, wf, load=self.load)
+            g1 = self._limit_excess(y1)
+            if abs(g1) <= 1e-11 or g1 == g0:
+                break
+            s0, s1, g0, y, wf = s1, s1 - g1 * (s1 - s0) / (g1 - g0), g1, y1, wf1
+        return y1, wf1
+
     def _schedule_high(self, y):
         """The acceleration schedule's fuel flow at state ``y``."""
         return self.control.accel * self.control.steady_fuel(y[self._hp], y[self._kp],
@@ -117,12 +155,12 @@ class EngineSystem:
         """The steady state burning ``fuel`` (by a secant on the governed speed)."""
         e = self.engine
         if y is None:
-            y, wf = steady_state(e, self.inlet, 0.8)
+            y, wf = steady_state(e, self.inlet, 0.8, load=self.load)
         s0 = y[self._k]
         y1, wf1 = y, wf
         s1 = s0 * (fuel / wf) ** 0.25
         for _ in range(30):
-            y2, wf2 = solve_speed(e, self.inlet, s1, y1, wf1)
+            y2, wf2 = solve_speed(e, self.inlet, s1, y1, wf1, load=self.load)
             if abs(wf2 - fuel) <= 1e-12 * fuel:
                 break
             s0, s1, wf1, y1 = s1, s1 - (wf2 - fuel) * (s1 - s0) / (wf2 - wf1), wf2, y2
@@ -144,22 +182,25 @@ class EngineSystem:
         if self._jacobian_inputs is None or self._inputs_moved():
             self._solver.invalidate()
             self._jacobian_inputs = self.inputs
-        u = self._solver.advance(self.u, h, [lit], f0)
+        u = self._project(self._solver.advance(self.u, h, [lit], f0))
         if not all(map(math.isfinite, u)):
             raise FloatingPointError("the engine equations produced a non-finite state")
         self.u = u
         self._f_u = None
 
     def outputs(self):
-        """(net thrust, gross thrust, ram drag, fuel burnt, HP speed, LP speed, EGT, W1)."""
+        """(net thrust, gross thrust, ram drag, fuel burnt, HP speed, LP speed, EGT, W1);
+        the surge margins in ``surge_margins`` (HP compressor, fan)."""
         y = self._state(self.u)
         burnt, _, d_integrator = self._fuel(y, y[-1])
-        rates, gross, w1, egt, n_hp, n_lp = self.engine.outputs(y[:-1], self.inlet, burnt)
+        rates, gross, w1, egt, n_hp, n_lp, *margins = self.engine.outputs(y[:-1], self.inlet, burnt,
+                                                                          self.load)
+        self.surge_margins = margins
         self.output_state = y
         rates.append(d_integrator)
         self._f_u = [r * i for r, i in zip(rates, self._inv)]
         self._f_key = (self.inputs, self.lit)
-        self._f_inlet, self._f_burnt = self.inlet, burnt
+        self._f_inlet, self._f_burnt, self._f_load = self.inlet, burnt, self.load
         ram = w1 * self.inlet.flight_speed
         return gross - ram, gross, ram, burnt, n_hp, n_lp, egt, w1
 
@@ -175,6 +216,8 @@ class EngineSystem:
         """Scaled f at ``y`` with the current inputs from the one at the last outputs(),
         or None when the inputs moved beyond CORRECTION_LIMIT (then f is evaluated)."""
         old, new, limit = self._f_inlet, self.inlet, self.CORRECTION_LIMIT
+        if self.load != self._f_load:   # bleed or offtake moved: evaluate
+            return None
         dp, dt = new.pressure - old.pressure, new.temperature - old.temperature
         da, dw = new.ambient_pressure - old.ambient_pressure, burnt - self._f_burnt
         if (abs(dp) > limit * old.pressure or abs(dt) > limit * old.temperature
@@ -201,7 +244,7 @@ class EngineSystem:
                  (replace(inlet, temperature=t, enthalpy=gas.enthalpy(t, 0.0)), burnt, dt),
                  (replace(inlet, ambient_pressure=inlet.ambient_pressure + da), burnt, da),
                  (inlet, burnt + dw, dw))
-        return [[(r * i - f) / d for r, i, f in zip(e.rates(y[:-1], at, wf), self._inv, base)]
+        return [[(r * i - f) / d for r, i, f in zip(e.rates(y[:-1], at, wf, self.load), self._inv, base)]
                 for at, wf, d in moved]
 
     @property
@@ -236,7 +279,8 @@ class EngineSystem:
         return (abs(a[0] - b[0]) > 0.01 * inlet.ambient_pressure
                 or abs(a[1] - b[1]) > 0.01 * inlet.ambient_temperature
                 or abs(a[2] - b[2]) > 0.01 or abs(a[3] - b[3]) > 0.01 or abs(a[4] - b[4]) > 0.01
-                or abs(a[5] - b[5]) > 0.01 * self.engine.design_fuel_flow)
+                or abs(a[5] - b[5]) > 0.01 * self.engine.design_fuel_flow
+                or abs(a[6] - b[6]) > 0.002 or abs(a[7] - b[7]) > 1e-3 * self._power_scale)
 
     @property
     def state(self):

@@ -23,12 +23,18 @@ from ..toolkit import Input, Output, Parameter, PortTable, StepError, UnitSlave
 from . import gas
 from .dynamics import EngineSystem
 from .fuel_control import FuelControl, control_problems
-from .specification import DATA_DIR, EngineDesignError, load_specification
+from .specification import DATA_DIR, NO_LOAD, EngineDesignError, load_specification
 from .steady import SteadyStateError
 from .turbofan import Turbofan
 from .turbojet import Turbojet
 
 _MODES = (0, 1)
+#: the inputs' accepted ranges, declared as their min/max (refused at fmi2SetReal): the
+#: static pressure and temperature of the gas data and the intake (ISA up to about 25 km,
+#: 150 .. 400 K), a subsonic pitot intake (no shock recovery modelled: Mach at most 1),
+#: customer bleed up to a tenth of the compressor flow, offtake up to 1 MW
+AMBIENT_PRESSURE, AMBIENT_TEMPERATURE, MAX_MACH = (2000.0, 120000.0), (150.0, 400.0), 1.0
+MAX_BLEED, MAX_OFFTAKE = 0.1, 1.0e6
 _cache: dict = {}
 
 
@@ -46,21 +52,24 @@ def _system(engine_class, params: dict, mode: int) -> EngineSystem:
 
 
 def cruise_start(engine_class, spec_file):
-    """(ambient P, ambient T, Mach, throttle, fuel flow) of the default cruise start."""
+    """(ambient P, ambient T, Mach, throttle, fuel flow, customer bleed, power offtake) of
+    the default cruise start."""
     with open(DATA_DIR / spec_file, "rb") as file:
         start = tomllib.load(file)["start"]
     temperature, pressure = isa.temperature_pressure(start["cruise_altitude"])
     mach = start["cruise_mach"]
+    load = (start["customer_bleed"], start["power_offtake"])
     params = {s.name: s.value for s in load_specification(spec_file)}
     system = EngineSystem(engine_class(params), params)
-    throttle = throttle_for_thrust(system, pressure, temperature, mach, start["cruise_thrust"])
-    return pressure, temperature, mach, throttle, system.outputs()[3]
+    throttle = throttle_for_thrust(system, pressure, temperature, mach, start["cruise_thrust"], load)
+    return (pressure, temperature, mach, throttle, system.outputs()[3]) + load
 
 
-def throttle_for_thrust(system: EngineSystem, pressure, temperature, mach, thrust) -> float:
+def throttle_for_thrust(system: EngineSystem, pressure, temperature, mach, thrust,
+                        load=NO_LOAD) -> float:
     """The throttle whose steady state gives net ``thrust`` (secant, 1e-9 relative)."""
     def net(throttle):
-        system.set_inputs(pressure, temperature, mach, throttle, 1.0)
+        system.set_inputs(pressure, temperature, mach, throttle, 1.0, 0.0, *load)
         system.trim()
         return system.outputs()[0] - thrust
 
@@ -77,7 +86,7 @@ def throttle_for_thrust(system: EngineSystem, pressure, temperature, mach, thrus
 
 
 def _ports(spec_file, start, model) -> PortTable:
-    pressure, temperature, mach, throttle, fuel = start
+    pressure, temperature, mach, throttle, fuel, bleed, offtake = start
     specs = load_specification(spec_file)
     parameters = []
     for s in specs:
@@ -88,14 +97,21 @@ def _ports(spec_file, start, model) -> PortTable:
     lp = "relative LP spool speed, 1 = design" if model == "Turbofan" else \
         "relative LP spool speed (equals shaft_speed on a turbojet)"
     return PortTable(
-        Input("ambient_pressure", "Pa", pressure, "static pressure at the inlet", min=1.0),
-        Input("ambient_temperature", "K", temperature, "static temperature at the inlet", min=1.0),
-        Input("mach", "1", mach, "flight Mach number", min=0.0, max=2.0),
+        Input("ambient_pressure", "Pa", pressure, "static pressure at the inlet",
+              min=AMBIENT_PRESSURE[0], max=AMBIENT_PRESSURE[1]),
+        Input("ambient_temperature", "K", temperature, "static temperature at the inlet",
+              min=AMBIENT_TEMPERATURE[0], max=AMBIENT_TEMPERATURE[1]),
+        Input("mach", "1", mach, "flight Mach number (subsonic pitot intake: at most 1)",
+              min=0.0, max=MAX_MACH),
         Input("throttle", "1", throttle, "power lever, 0 = idle, 1 = maximum (clamped to 0 .. 1)"),
         Input("fuel_supply", "1", 1.0, "fraction of the demanded fuel flow the fuel system can deliver "
               "(1 unrestricted, 0 starved; more than 1 counts as 1)", min=0.0),
         Input("fuel_flow_demand", "kg/s", fuel,
               "fuel flow commanded directly when fuel_flow_mode = 1 (ignored otherwise)", min=0.0),
+        Input("customer_bleed", "1", bleed, "fraction of the (HP) compressor exit flow taken as "
+              "customer bleed (start: typical cruise bleed)", min=0.0, max=MAX_BLEED),
+        Input("power_offtake", "W", offtake, "mechanical power taken from the (HP) shaft "
+              "(start: typical cruise offtake)", min=0.0, max=MAX_OFFTAKE),
         *parameters,
         Parameter("fuel_flow_mode", None, 0,
                   "0 = the PI governor sets the fuel flow from the throttle, 1 = fuel_flow_demand does",
@@ -113,6 +129,12 @@ def _ports(spec_file, start, model) -> PortTable:
         Output("tsfc", "kg/(N.s)", "thrust-specific fuel consumption, fuel flow / net thrust"),
         Output("flameout", "1", "1 while the flame is out (fuel starved), else 0"),
         Output("spool_speed_demand", "1", "relative speed of the governed spool the throttle demands"),
+        Output("turbine_inlet_temperature_out", "K", "combustor exit (T4) total temperature"),
+        Output("surge_margin", "1", "(PR_surge - PR)/PR of the (HP) compressor at its corrected flow"),
+        Output("surge_margin_fan", "1", "(PR_surge - PR)/PR of the (outer) fan at its corrected flow "
+               "(turbojet: equals surge_margin)"),
+        Output("limiter", None, "fuel-control limit in control: 0 governor, 1 acceleration, "
+               "2 deceleration, 3 T4, 4 N1, 5 N2, 6 minimum fuel", type="Integer"),
     )
 
 
@@ -125,7 +147,7 @@ class _EngineSlave(UnitSlave):
     default_experiment_times = (0.0, 30.0, 0.02)
     #: the setup trims the engine at the start inputs
     setup_inputs = ("ambient_pressure", "ambient_temperature", "mach", "throttle", "fuel_supply",
-                    "fuel_flow_demand")
+                    "fuel_flow_demand", "customer_bleed", "power_offtake")
     #: one doStep is at most max_integration_step x max_substeps long (toolkit)
     substep_parameter = "max_integration_step"
     engine_class = Turbojet
@@ -214,11 +236,9 @@ class _EngineSlave(UnitSlave):
                 self._throttle_warned = True
                 self.warn(f"throttle {throttle:.6g} is outside 0 .. 1; clamped (warned once)")
             throttle = 0.0 if throttle < 0.0 else 1.0
-        if not 150.0 <= self.ambient_temperature <= 400.0:
-            raise StepError(f"ambient_temperature {self.ambient_temperature:.2f} K is outside the "
-                            "engine model's range 150 .. 400 K")
         self._system.set_inputs(self.ambient_pressure, self.ambient_temperature, self.mach,
-                                throttle, min(self.fuel_supply, 1.0), self.fuel_flow_demand)
+                                throttle, min(self.fuel_supply, 1.0), self.fuel_flow_demand,
+                                self.customer_bleed, self.power_offtake)
 
     def step(self, current_time, step_size):
         system = self._system
@@ -239,6 +259,10 @@ class _EngineSlave(UnitSlave):
         self.tsfc = self.fuel_flow / self.net_thrust if self.net_thrust > 1.0 else 0.0
         self.flameout = 0.0 if self._system.lit else 1.0
         self.spool_speed_demand = self._system.demand
+        y = self._system.output_state
+        self.turbine_inlet_temperature_out = y[self._system.engine.turbine_inlet_index]
+        self.surge_margin, self.surge_margin_fan = self._system.surge_margins
+        self.limiter = self._system.limiter
         self._check_dissociation()
 
     def _check_dissociation(self):

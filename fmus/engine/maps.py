@@ -352,6 +352,24 @@ class ModifiedCompressorMap:
             self._by_pr.append((pr[::-1], x[::-1], eta[::-1]))
         self._speeds = _SpeedLines([line.speed / data.design_speed for line in lines])
         self.speeds = self._speeds.speeds
+        # the surge line: each speed line's first point (lines run from surge to choke),
+        # as pressure ratio against the flow function W sqrt(T01)/P01 = x PR
+        surge = sorted((x[0] * pr[0], pr[0]) for x, pr, _ in self.lines)
+        self._surge_q, self._surge_pr = [q for q, _ in surge], [pr for _, pr in surge]
+
+    def surge_pressure_ratio(self, q: float) -> float:
+        """Pressure ratio of the surge line at flow function ``q`` = W sqrt(T01)/P01: linear
+        between the lines' surge points and above the highest, and below the lowest the fan
+        law of the map's extrapolation (PR - 1 ~ n^2 with Q ~ n, so PR - 1 ~ Q^2)."""
+        q0 = self._surge_q[0]
+        if q < q0:
+            r = q / q0 if q > 0.0 else 0.0
+            return 1.0 + (self._surge_pr[0] - 1.0) * r * r
+        return _interp(self._surge_q, self._surge_pr, q)
+
+    def surge_margin(self, q: float, pressure_ratio: float) -> float:
+        """(PR_surge - PR) / PR at the operating point's flow function ``q`` (interfaces.md)."""
+        return (self.surge_pressure_ratio(q) - pressure_ratio) / pressure_ratio
 
     def pressure_ratio(self, n: float, x: float) -> tuple[float, float]:
         pr, eta = _read(self.speeds, self.lines, n, x)

@@ -14,6 +14,9 @@ from pathlib import Path
 from . import gas
 
 DATA_DIR = Path(__file__).resolve().parent.parent / "data"
+#: an engine's load besides its thrust: (customer bleed, fraction of the (HP) compressor
+#: exit flow; power offtake from the (HP) shaft, W); none by default
+NO_LOAD = (0.0, 0.0)
 
 
 class EngineDesignError(ValueError):

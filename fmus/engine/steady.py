@@ -12,6 +12,7 @@ import math
 from scipy.optimize import root
 
 from .inlet import InletConditions
+from .specification import NO_LOAD
 
 
 class SteadyStateError(RuntimeError):
@@ -19,8 +20,9 @@ class SteadyStateError(RuntimeError):
 
 
 def solve_speed(engine, inlet: InletConditions, speed: float, guess=None, guess_fuel=None,
-                tol: float = 1e-12):
-    """(state, fuel flow) of the steady state with the governed spool at ``speed``."""
+                tol: float = 1e-12, load=NO_LOAD):
+    """(state, fuel flow) of the steady state with the governed spool at ``speed`` under
+    ``load`` (customer bleed fraction, power offtake W)."""
     k = engine.speed_index
     scale = engine.state_scale
     wf_scale = engine.design_fuel_flow
@@ -32,7 +34,7 @@ def solve_speed(engine, inlet: InletConditions, speed: float, guess=None, guess_
 
     def residual(z):
         y, wf = unpack(z)
-        rates = engine.rates(y, inlet, wf)
+        rates = engine.rates(y, inlet, wf, load)
         return [ri / si * ts for ri, si, ts in zip(rates, scale, engine.time_scales)]
 
     if guess is None:
@@ -51,12 +53,13 @@ def solve_speed(engine, inlet: InletConditions, speed: float, guess=None, guess_
     return y, wf
 
 
-def steady_state(engine, inlet: InletConditions, corrected_speed: float, steps: int = 4):
+def steady_state(engine, inlet: InletConditions, corrected_speed: float, steps: int = 4,
+                 load=NO_LOAD):
     """Steady state at relative corrected speed ``corrected_speed`` of the governed spool.
 
     Continuation from the design point: first to the inlet conditions at the design
     corrected speed (nearly a similarity transformation, ``steps`` steps), then along the
-    speed in steps of at most 0.1.
+    speed in steps of at most 0.1; the ``load`` applies at the last point.
     """
     design_inlet = engine.design_inlet
     y, wf = list(engine.design_state), engine.design_fuel_flow
@@ -86,6 +89,9 @@ def steady_state(engine, inlet: InletConditions, corrected_speed: float, steps: 
         y, wf = solve_speed(engine, step_inlet, nc * root_theta, guess,
                             wf * d * math.sqrt(th) * ratio ** 3)
         prev_inlet, prev_nc = step_inlet, nc
+    if load != NO_LOAD:
+        y, wf = solve_speed(engine, inlet, y[engine.speed_index], y, wf * (1.0 + load[0]),
+                            load=load)
     return y, wf
 
 

@@ -31,7 +31,7 @@ from .inlet import InletConditions, design_inlet
 from .maps import MapError, ModifiedCompressorMap, ScaledTurbineMap, load_map
 from .performance import Performance, Station
 from .shaft import MIN_SPEED
-from .specification import (DesignedEngine, EngineDesignError, common_problems,
+from .specification import (NO_LOAD, DesignedEngine, EngineDesignError, common_problems,
                             design_condition_problems)
 from .turbine import pressure_ratio_for_work
 
@@ -50,6 +50,18 @@ _gas_constant = fastgas.gas_constant
 _weights = fastgas.weights
 _nozzle = nozzle.flow_and_thrust
 _sqrt = math.sqrt
+_cp = fastgas.cp
+
+
+def _mixed_temperature(h, t, sb, su):
+    """T with enthalpy ``h`` (composition sb, su) by Newton's method from ``t`` (h is
+    smooth and convex in T: a few steps from the flows' mean temperature)."""
+    for _ in range(8):
+        dt = (_enthalpy(t, sb, su) - h) / _cp(t, sb, su)
+        t -= dt
+        if -1e-9 < dt < 1e-9:
+            break
+    return t
 
 
 def parameter_problems(p: dict) -> list[str]:
@@ -65,6 +77,9 @@ def parameter_problems(p: dict) -> list[str]:
                   "hp_shaft_inertia", "design_lp_shaft_speed", "design_hp_shaft_speed",
                   "fan_rate_factor", "intercompressor_volume", "bypass_duct_volume",
                   "combustor_volume", "interturbine_volume", "jetpipe_volume"))
+    if not 0.0 <= p["turbine_cooling_fraction"] <= 0.3:
+        problems.append(f"turbine_cooling_fraction = {p['turbine_cooling_fraction']:.6g} must lie "
+                        "in [0, 0.3]")
     if not p["bypass_ratio"] > 0.0:
         problems.append(f"bypass_ratio = {p['bypass_ratio']:.6g} must be positive (the turbofan "
                         "needs a bypass stream; the Turbojet has none)")
@@ -92,7 +107,7 @@ class Turbofan(DesignedEngine):
     turbine_inlet_index = 9     #: the state holding the turbine inlet temperature
     turbine_inlet_station = "4"
     time_scales = (1.0, 1.0) + (1e-3,) * 8
-    lower_bounds = (0.01, 0.01, 1e-3, 1e-3, 0.02, 0.02, 0.02, 0.02, 0.02, 0.15)
+    lower_bounds = (0.01, 0.01, 1e-3, 1e-3, 0.002, 0.002, 0.002, 0.002, 0.002, 0.15)
 
     spec_file = SPEC_FILE
     #: parameter values that make no engine, each naming its parameter
@@ -131,8 +146,10 @@ class Turbofan(DesignedEngine):
             far = combustor.fuel_air_ratio(t03, t04, e_f)
         except ValueError as exc:
             raise EngineDesignError(f"turbine_inlet_temperature: {exc}") from None
-        wf = far * w2
-        w4 = w2 + wf
+        cooling = p["turbine_cooling_fraction"]
+        w_comb, wc = w2 * (1.0 - cooling), w2 * cooling   # combustor and cooling flows
+        wf = far * w_comb
+        w4 = w_comb + wf
         p04 = p["combustor_pressure_ratio"] * p03
         h04 = gas.enthalpy(t04, far)
         # turbines: HP drives the HP compressor, LP the fan (5.93-5.96)
@@ -140,13 +157,18 @@ class Turbofan(DesignedEngine):
             pi45 = pressure_ratio_for_work(j_hc / eta_m, w4, t04, p["turbine_polytropic_efficiency"], far)
             p05 = pi45 * p04
             t05 = _polytropic(t04, pi45, p["turbine_polytropic_efficiency"], far)
-            pi56 = pressure_ratio_for_work(j_lc / eta_m, w4, t05, p["lp_turbine_polytropic_efficiency"], far)
+            # the cooling air rejoins the gas at the HP turbine exit (adiabatic mixing)
+            w45, far5 = w4 + wc, wf / w2
+            t05 = gas.temperature_from_enthalpy((w4 * gas.enthalpy(t05, far) + wc * h03) / w45,
+                                                far5) if wc else t05
+            pi56 = pressure_ratio_for_work(j_lc / eta_m, w45, t05, p["lp_turbine_polytropic_efficiency"],
+                                           far5)
         except ValueError as exc:
             raise EngineDesignError(f"bypass_ratio / fan_pressure_ratio / turbine_inlet_temperature: "
                                     f"{exc}") from None
         p06 = pi56 * p05
-        t06 = _polytropic(t05, pi56, p["lp_turbine_polytropic_efficiency"], far)
-        h05, h06 = gas.enthalpy(t05, far), gas.enthalpy(t06, far)
+        t06 = _polytropic(t05, pi56, p["lp_turbine_polytropic_efficiency"], far5)
+        h06 = gas.enthalpy(t06, far5)
         p07 = p["jetpipe_pressure_ratio"] * p06
         p022 = p["bypass_duct_pressure_ratio"] * p021
         if not p07 > p_amb:
@@ -156,11 +178,11 @@ class Turbofan(DesignedEngine):
             raise EngineDesignError("fan_pressure_ratio / bypass_duct_pressure_ratio: no pressure "
                                     "left for the bypass nozzle")
         # initialisation: loss factors, nozzle areas, maps (5.97-5.99)
-        q3 = w2 * _sqrt(t03) / p03
+        q3 = w_comb * _sqrt(t03) / p03
         self.f_cold, self.f_hot = combustor.loss_factors(p["combustor_pressure_ratio"], q3, t04 / t03)
-        self.f67 = duct.loss_factor(p["jetpipe_pressure_ratio"], w4 * _sqrt(t06) / p06)
+        self.f67 = duct.loss_factor(p["jetpipe_pressure_ratio"], w45 * _sqrt(t06) / p06)
         self.f212 = duct.loss_factor(p["bypass_duct_pressure_ratio"], w21 * _sqrt(t021) / p021)
-        self.core_area = nozzle.area(w4, p07, t06, p_amb, gas.gamma(t06, far), gas.gas_constant(far))
+        self.core_area = nozzle.area(w45, p07, t06, p_amb, gas.gamma(t06, far5), gas.gas_constant(far5))
         self.bypass_area = nozzle.area(w21, p022, t021, p_amb, gas.gamma(t021, 0.0), gas.gas_constant(0.0))
         sq01 = _sqrt(t01) / p01
         self.fan_core_map = _maps(p, "fan_map", ModifiedCompressorMap, w2 * sq01, pi12,
@@ -171,7 +193,7 @@ class Turbofan(DesignedEngine):
                                     pi23, p["compressor_polytropic_efficiency"])
         self.hp_turbine_map = _maps(p, "turbine_map", ScaledTurbineMap, w4 * _sqrt(t04) / p04,
                                     1.0 / pi45, p["turbine_polytropic_efficiency"])
-        self.lp_turbine_map = _maps(p, "lp_turbine_map", ScaledTurbineMap, w4 * _sqrt(t05) / p05,
+        self.lp_turbine_map = _maps(p, "lp_turbine_map", ScaledTurbineMap, w45 * _sqrt(t05) / p05,
                                     1.0 / pi56, p["lp_turbine_polytropic_efficiency"])
         self.design_inlet = inlet
         self.design_state = [1.0, 1.0, w2, w21, p02, p021, p03, p05, p06, t04]
@@ -186,6 +208,7 @@ class Turbofan(DesignedEngine):
         self._inertia_l = p["lp_shaft_inertia"] * p["design_lp_shaft_speed"] ** 2
         self._inertia_h = p["hp_shaft_inertia"] * p["design_hp_shaft_speed"] ** 2
         self._eta_m = eta_m
+        self._cooling = cooling
         self._fuel_energy = e_f
         self._r_air = gas.gas_constant(0.0)
 
@@ -193,17 +216,23 @@ class Turbofan(DesignedEngine):
     def corrected_speed(self, state, inlet: InletConditions) -> float:
         return state[0] * _sqrt(self._t01d / inlet.temperature)
 
-    def rates(self, y, inlet: InletConditions, wf: float):
-        return self._physics(y, inlet, wf, 0)
+    def rates(self, y, inlet: InletConditions, wf: float, load=NO_LOAD):
+        """d/dt of the states for fuel flow ``wf`` burnt and ``load`` (customer bleed fraction
+        of the HP compressor exit flow, HP shaft power offtake W)."""
+        return self._physics(y, inlet, wf, load, 0)
 
-    def outputs(self, y, inlet: InletConditions, wf: float):
-        return self._physics(y, inlet, wf, 1)
+    def outputs(self, y, inlet: InletConditions, wf: float, load=NO_LOAD):
+        """(rates, gross thrust, W1, EGT, NH, NL, HP compressor surge margin, fan surge
+        margin (the outer fan's, the fan proper; README, Limits, on the inner part)): the hot
+        path."""
+        return self._physics(y, inlet, wf, load, 1)
 
-    def performance(self, y, inlet: InletConditions, wf: float) -> Performance:
-        return self._physics(y, inlet, wf, 2)
+    def performance(self, y, inlet: InletConditions, wf: float, load=NO_LOAD) -> Performance:
+        return self._physics(y, inlet, wf, load, 2)
 
-    def _physics(self, y, inlet, wf, detail):
+    def _physics(self, y, inlet, wf, load, detail):
         nl, nh, w2, w21, p02, p021, p03, p05, p06, t04 = y
+        bleed, offtake = load
         p01, t01, h01, p_amb = inlet.pressure, inlet.temperature, inlet.enthalpy, inlet.ambient_pressure
         r_air = self._r_air
         sq01 = _sqrt(t01)
@@ -229,8 +258,12 @@ class Turbofan(DesignedEngine):
         t03 = _temperature(phi02 + _change(p03 / p02, eta_c, r_air), 0.0)
         h03 = _enthalpy(t03, 0.0)
         j_hc = w2c * (h03 - h02)
-        # combustor
-        w_core = w2c if w2c > 1e-9 else 1e-9
+        # customer bleed and turbine cooling air leave the HP compressor exit (the compressor
+        # works on all of W2', 5.59-5.60 at the delivery); the rest feeds the combustor
+        cooling = self._cooling
+        wc = w2c * cooling
+        w_comb = w2c * (1.0 - bleed - cooling) if bleed or cooling else w2c
+        w_core = w_comb if w_comb > 1e-9 else 1e-9
         far = wf / w_core
         if far > gas.FAR_MAX:
             far = gas.FAR_MAX
@@ -241,7 +274,8 @@ class Turbofan(DesignedEngine):
         q3 = w_core * _sqrt(t03) / p03
         p04 = p03 * (1.0 - (self.f_cold + self.f_hot * (t04 / t03 - 1.0)) * q3 * q3)
         # HP turbine -> W4'
-        r = _gas_constant(sb, su)
+        r = r4 = _gas_constant(sb, su)
+        gamma4 = _gamma(t04, sb, su)
         q4, eta_ht = self.hp_turbine_map.flow(nh * _sqrt(self._t04d / t04), p04 / p05)
         w4 = q4 * p04 / _sqrt(t04)
         phi05 = _phi(t04, sb, su)
@@ -252,6 +286,14 @@ class Turbofan(DesignedEngine):
             t05 = t04
         h05 = _enthalpy(t05, sb, su)
         j_ht = w4 * (h04 - h05)
+        w45, far5 = w4, far
+        if wc:   # the cooling air mixes into the HP turbine exit flow (adiabatic)
+            w45, far5 = w4 + wc, wf / (w_core + wc)
+            sb, su = _weights(far5)
+            r = _gas_constant(sb, su)
+            h05 = (w4 * h05 + wc * h03) / w45
+            t05 = _mixed_temperature(h05, (w4 * t05 + wc * t03) / w45, sb, su)
+            phi05 = _phi(t05, sb, su)
         # LP turbine -> W5'
         q5, eta_lt = self.lp_turbine_map.flow(nl * _sqrt(self._t05d / t05), p05 / p06)
         w5 = q5 * p05 / _sqrt(t05)
@@ -263,37 +305,40 @@ class Turbofan(DesignedEngine):
         p07 = p06 * (1.0 - self.f67 * q6 * q6)
         w7, gross_c = _nozzle(self.core_area, p07, t06, p_amb, _gamma(t06, sb, su), r)
         # dynamics
-        energy_in = w2c * h03 + wf * self._fuel_energy
+        energy_in = w_comb * h03 + wf * self._fuel_energy
         energy_out = w4 * h04
-        d_p03 = (_gamma(t04, sb, su) - 1.0) / self._v3 * (energy_in - energy_out)
-        mass_in = w2c + wf
+        d_p03 = (gamma4 - 1.0) / self._v3 * (energy_in - energy_out)
+        mass_in = w_comb + wf
         eta_m = self._eta_m
         rates = [(eta_m * j_lt - j_lc) / (self._inertia_l * (nl if nl > MIN_SPEED else MIN_SPEED)),
-                 (eta_m * j_ht - j_hc) / (self._inertia_h * (nh if nh > MIN_SPEED else MIN_SPEED)),
+                 (eta_m * j_ht - j_hc - offtake)
+                 / (self._inertia_h * (nh if nh > MIN_SPEED else MIN_SPEED)),
                  self._k_w * (p01 * pr_c - p02),
                  self._k_w * (p01 * pr_b - p021),
                  r_air * t02 / self._v2 * (w2 - w2c),
                  r_air * t021 / self._v21 * (w21 - w22),
                  d_p03,
-                 r * t05 / self._v5 * (w4 - w5),
+                 r * t05 / self._v5 * (w45 - w5),
                  r * t06 / self._v6 * (w5 - w7),
-                 t04 / p03 * (d_p03 - r * t04 / self._v3 * (mass_in - w4))]
+                 t04 / p03 * (d_p03 - r4 * t04 / self._v3 * (mass_in - w4))]
         if not detail:
             return rates
         gross = gross_b + gross_c
         w1 = w2 + w21
         if detail == 1:
-            return rates, gross, w1, t06, nh, nl
+            return (rates, gross, w1, t06, nh, nl,
+                    self.compressor_map.surge_margin(w2c * sq02 / p02, p03 / p02),
+                    self.fan_bypass_map.surge_margin(w21 * sq01 / p01, p021 / p01))
         ram = w1 * inlet.flight_speed
         stations = (Station("1", w1, p01, t01, h01), Station("2", w2, p02, t02, h02),
                     Station("21", w21, p021, t021, h021), Station("22", w22, p022, t021, h021),
                     Station("3", w2c, p03, t03, h03), Station("4", w4, p04, t04, h04, far),
-                    Station("5", w5, p05, t05, h05, far), Station("6", w5, p06, t06, h06, far),
-                    Station("7", w7, p07, t06, h06, far))
-        balances = (("LP shaft power", eta_m * j_lt, j_lc), ("HP shaft power", eta_m * j_ht, j_hc),
+                    Station("5", w5, p05, t05, h05, far5), Station("6", w5, p06, t06, h06, far5),
+                    Station("7", w7, p07, t06, h06, far5))
+        balances = (("LP shaft power", eta_m * j_lt, j_lc), ("HP shaft power", eta_m * j_ht, j_hc + offtake),
                     ("inner fan pressure", p01 * pr_c, p02), ("outer fan pressure", p01 * pr_b, p021),
                     ("core duct mass", w2, w2c), ("bypass duct mass", w21, w22),
-                    ("combustor energy", energy_in, energy_out), ("interturbine mass", w4, w5),
+                    ("combustor energy", energy_in, energy_out), ("interturbine mass", w45, w5),
                     ("jetpipe mass", w5, w7), ("combustor mass", mass_in, w4))
         return Performance(gross - ram, gross, ram, wf, nh, nl, t06, w1, stations, balances,
                            (nh * _sqrt(self._t02d / t02), w2c * sq02 / p02, p03 / p02))

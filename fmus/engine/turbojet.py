@@ -30,7 +30,7 @@ from .inlet import InletConditions, design_inlet
 from .maps import MapError, ModifiedCompressorMap, ScaledTurbineMap, load_map
 from .performance import Performance, Station
 from .shaft import MIN_SPEED
-from .specification import (DesignedEngine, EngineDesignError, common_problems,
+from .specification import (NO_LOAD, DesignedEngine, EngineDesignError, common_problems,
                             design_condition_problems)
 from .turbine import pressure_ratio_for_work
 
@@ -78,7 +78,7 @@ class Turbojet(DesignedEngine):
     turbine_inlet_station = "3"
     time_scales = (1.0, 1e-3, 1e-3, 1e-3, 1e-3)
     #: lowest scaled states the integrator evaluates (a starved engine running down)
-    lower_bounds = (0.01, 1e-3, 0.02, 0.02, 0.15)
+    lower_bounds = (0.01, 1e-3, 0.002, 0.002, 0.15)
 
     spec_file = SPEC_FILE
     #: parameter values that make no engine, each naming its parameter
@@ -154,19 +154,22 @@ class Turbojet(DesignedEngine):
         """Relative aerodynamic speed N sqrt(T01,d/T01) of the governed spool."""
         return state[0] * _sqrt(self._t01d / inlet.temperature)
 
-    def rates(self, y, inlet: InletConditions, wf: float):
-        """d/dt of the states (Eqs 5.103-5.107) for fuel flow ``wf`` burnt."""
-        return self._physics(y, inlet, wf, 0)
+    def rates(self, y, inlet: InletConditions, wf: float, load=NO_LOAD):
+        """d/dt of the states (Eqs 5.103-5.107) for fuel flow ``wf`` burnt and ``load``
+        (customer bleed fraction of the compressor exit flow, shaft power offtake W)."""
+        return self._physics(y, inlet, wf, load, 0)
 
-    def outputs(self, y, inlet: InletConditions, wf: float):
-        """(rates, gross thrust, inlet mass flow, EGT, HP speed, LP speed): the hot path."""
-        return self._physics(y, inlet, wf, 1)
+    def outputs(self, y, inlet: InletConditions, wf: float, load=NO_LOAD):
+        """(rates, gross thrust, inlet mass flow, EGT, HP speed, LP speed, compressor surge
+        margin, fan surge margin (the same)): the hot path."""
+        return self._physics(y, inlet, wf, load, 1)
 
-    def performance(self, y, inlet: InletConditions, wf: float) -> Performance:
-        return self._physics(y, inlet, wf, 2)
+    def performance(self, y, inlet: InletConditions, wf: float, load=NO_LOAD) -> Performance:
+        return self._physics(y, inlet, wf, load, 2)
 
-    def _physics(self, y, inlet, wf, detail):
+    def _physics(self, y, inlet, wf, load, detail):
         n, w2, p02, p04, t03 = y
+        bleed, offtake = load
         p01, t01, h01 = inlet.pressure, inlet.temperature, inlet.enthalpy
         # compressor (5.53-5.57) on the modified map (Figure 5.10) -> P02'
         n_c = n * _sqrt(self._t01d / t01)
@@ -174,15 +177,17 @@ class Turbojet(DesignedEngine):
         t02 = _temperature(_phi(t01, 0.0) + _change(p02 / p01, eta_c, self._r_air), 0.0)
         h02 = _enthalpy(t02, 0.0)
         j12 = w2 * (h02 - h01)
-        # combustor (5.100-5.101)
-        far = wf / w2 if w2 > 0.0 else 0.0
+        # customer bleed at the compressor exit (5.59-5.60 with the bleed at the delivery:
+        # the compressor works on all of W2), the rest through the combustor (5.100-5.101)
+        w23 = w2 * (1.0 - bleed) if bleed else w2
+        far = wf / w23 if w23 > 0.0 else 0.0
         if far > gas.FAR_MAX:
             far = gas.FAR_MAX
         elif far < 0.0:      # a trial point of a solver
             far = 0.0
         sb, su = _weights(far)
         h03 = _enthalpy(t03, sb, su)
-        q2 = w2 * _sqrt(t02) / p02
+        q2 = w23 * _sqrt(t02) / p02
         p03 = p02 * (1.0 - (self.f_cold + self.f_hot * (t03 / t02 - 1.0)) * q2 * q2)
         # turbine (5.67-5.70) -> W3'
         r = _gas_constant(sb, su)
@@ -198,11 +203,12 @@ class Turbojet(DesignedEngine):
         w5, gross = _nozzle(self.nozzle_area, p05, t04, inlet.ambient_pressure,
                             _gamma(t04, sb, su), r)
         # dynamics (5.103-5.107)
-        energy_in = w2 * h02 + wf * self._fuel_energy
+        energy_in = w23 * h02 + wf * self._fuel_energy
         energy_out = w3 * h03
         d_p02 = (_gamma(t03, sb, su) - 1.0) / self._v23 * (energy_in - energy_out)
-        mass_in = w2 + wf
-        rates = [(self._eta_m * j34 - j12) / (self._inertia_term * (n if n > MIN_SPEED else MIN_SPEED)),
+        mass_in = w23 + wf
+        rates = [(self._eta_m * j34 - j12 - offtake)
+                 / (self._inertia_term * (n if n > MIN_SPEED else MIN_SPEED)),
                  self._k_w * (p01 * pr_map - p02),
                  d_p02,
                  r * t04 / self._v45 * (w3 - w5),
@@ -210,12 +216,13 @@ class Turbojet(DesignedEngine):
         if not detail:
             return rates
         if detail == 1:
-            return rates, gross, w2, t04, n, n
+            margin = self.compressor_map.surge_margin(w2 * _sqrt(t01) / p01, p02 / p01)
+            return rates, gross, w2, t04, n, n, margin, margin
         ram = w2 * inlet.flight_speed
         stations = (Station("1", w2, p01, t01, h01), Station("2", w2, p02, t02, h02),
                     Station("3", w3, p03, t03, h03, far), Station("4", w3, p04, t04, h04, far),
                     Station("5", w5, p05, t04, h04, far))
-        balances = (("shaft power 5.103", self._eta_m * j34, j12),
+        balances = (("shaft power 5.103", self._eta_m * j34, j12 + offtake),
                     ("compressor pressure 5.104", p01 * pr_map, p02),
                     ("combustor energy 5.106", energy_in, energy_out),
                     ("jetpipe mass 5.105", w3, w5),

@@ -30,6 +30,7 @@ class ContractPort:
     causality: str
     unit: str
     description: str
+    type: str = "Real"     #: a fifth element of the row names another type ("Integer")
 
     @property
     def pattern(self) -> re.Pattern:
@@ -73,9 +74,10 @@ def contract_problems(ports: PortTable, role: Role) -> list[str]:
             if port.causality != entry.causality:
                 problems.append(f"{role.name}: '{port.name}' is {port.causality}, "
                                 f"the contract says {entry.causality}")
-            if port.type != "Real":
-                problems.append(f"{role.name}: '{port.name}' is {port.type}, the contract says Real")
-            elif parse_unit(port.unit) != parse_unit(entry.unit):
+            if port.type != entry.type:
+                problems.append(f"{role.name}: '{port.name}' is {port.type}, "
+                                f"the contract says {entry.type}")
+            elif port.type == "Real" and parse_unit(port.unit) != parse_unit(entry.unit):
                 problems.append(f"{role.name}: '{port.name}' has unit {port.unit!r}, "
                                 f"the contract says {entry.unit!r}")
     return problems
@@ -92,7 +94,8 @@ def signal_dictionary_xml(role: Role) -> bytes:
     for entry in role.ports:
         element = ET.SubElement(root, f"{{{SSB_NS}}}DictionaryEntry",
                                 {"name": entry.name, "description": entry.description})
-        ET.SubElement(element, f"{{{SSC_NS}}}Real", {"unit": entry.unit})
+        ET.SubElement(element, f"{{{SSC_NS}}}{entry.type}",
+                      {"unit": entry.unit} if entry.type == "Real" else {})
         annotations = ET.SubElement(element, f"{{{SSB_NS}}}Annotations")
         annotation = ET.SubElement(annotations, f"{{{SSC_NS}}}Annotation", {"type": ANNOTATION_TYPE})
         attributes = {"causality": entry.causality}

@@ -130,4 +130,4 @@ def test_turbojet_performance_fields_at_a_cold_off_design_state():
     assert perf.inlet_mass_flow == y[1] == s["1"].mass_flow == s["2"].mass_flow
     assert s["1"].temperature == inlet.temperature and s["4"].far == s["5"].far == pytest.approx(wf / y[1])
     assert s["4"].mass_flow == s["3"].mass_flow and s["4"].pressure == y[3]
-    assert engine.outputs(y, inlet, wf)[1:] == (perf.gross_thrust, y[1], s["4"].temperature, y[0], y[0])
+    assert engine.outputs(y, inlet, wf)[1:6] == (perf.gross_thrust, y[1], s["4"].temperature, y[0], y[0])

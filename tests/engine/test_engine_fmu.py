@@ -149,6 +149,7 @@ def test_a_restored_state_continues_identically(built, name):
 def test_a_turbine_inlet_beyond_pelton_s_boundary_warns_once(built, name):
     # a hot design: 2100 K at the turbine inlet, above 1667 + 101 log10(P/bar) for P < 35 bar
     instance = started(built, name, turbine_inlet_temperature=2100.0, throttle=1.0,
+                       max_turbine_inlet_temperature=2150.0,
                        ambient_pressure=101325.0, ambient_temperature=320.0, mach=0.0)
     steps(instance, 20)
     instance.free()

@@ -7,7 +7,9 @@ import math
 
 import pytest
 
-from fmus.engine.fuel_control import TRACKING_TIME, FuelControl, control_problems
+from fmus.engine.fuel_control import (ACCELERATION, DECELERATION, GOVERNOR, MINIMUM_FUEL, N1_LIMIT,
+                                      N2_LIMIT, T4_LIMIT, TRACKING_TIME, FuelControl,
+                                      control_problems)
 from fmus.engine.specification import defaults
 from fmus.engine.turbojet import Turbojet
 
@@ -30,14 +32,21 @@ def test_throttle_maps_to_corrected_speed_between_idle_and_max_capped_at_max_sha
         (0.6 + 0.9 * 0.55) * math.sqrt(243.2 / 320.0), rel=1e-15)
 
 
-def test_steady_fuel_follows_the_schedule_table_and_holds_its_ends(control):
+def test_steady_fuel_follows_the_schedule_table_from_near_windmilling_to_beyond_maximum(control):
     speeds, ratio_units = control.schedule_speed, control.schedule_ratio_units
     assert all(b > a for a, b in zip(speeds, speeds[1:]))
+    assert speeds[0] < 0.35 and speeds[-1] > 1.15     # near windmilling to beyond the maximum
     p = 1.0e6
     mid = 0.5 * (speeds[3] + speeds[4])
     assert control.steady_fuel(mid, p, 320.0) == pytest.approx(0.5 * (ratio_units[3] + ratio_units[4]) * p, rel=1e-12)
-    assert control.steady_fuel(speeds[0] * 0.5, p, 320.0) == pytest.approx(max(ratio_units) * p, rel=1e-15)
-    assert control.steady_fuel(speeds[-1] * 1.2, p, 320.0) == pytest.approx(ratio_units[-1] * p, rel=1e-15)
+    # below the lowest point (near windmilling, where the line is flat) its ratio units,
+    # not the table's largest; above the highest, the last segment's straight line
+    assert control.steady_fuel(speeds[0] - 0.05, p, 320.0) == pytest.approx(ratio_units[0] * p, rel=1e-15)
+    assert ratio_units[0] < 0.6 * max(ratio_units)
+    above = speeds[-1] * 1.2
+    slope = (ratio_units[-1] - ratio_units[-2]) / (speeds[-1] - speeds[-2])
+    assert control.steady_fuel(above, p, 320.0) == pytest.approx(
+        (ratio_units[-1] + (above - speeds[-1]) * slope) * p, rel=1e-12)
     # corrected: at 4 times the temperature, speed 2 n and fuel 2 (sqrt theta) x
     assert control.steady_fuel(2 * mid, p, 1280.0) == pytest.approx(2 * control.steady_fuel(mid, p, 320.0), rel=1e-12)
 
@@ -49,18 +58,62 @@ def test_the_governor_is_held_between_the_schedules_with_back_calculation(contro
     kp, ki = control.kp, control.ki
     assert kp == pytest.approx(PARAMS["governor_gain"] * control.engine.design_fuel_flow)
     assert ki == pytest.approx(kp / PARAMS["governor_integral_time"])
+    t4 = 0.0     # so far below the T4 limit that its limiter asks for more than any other
     # inside the schedules: plain PI
-    flow, rate = control.command(steady, n + 0.01, n, n, p, t)
+    flow, rate, limiter = control.command(steady, n + 0.01, n, n, p, t, t4)
     assert flow == pytest.approx(steady + 0.01 * kp, rel=1e-12)
     assert rate == pytest.approx(0.01 * ki, rel=1e-12)
+    assert limiter == GOVERNOR
     # far above: the acceleration schedule 1.3 x steady; the integrator bleeds off
-    flow, rate = control.command(steady, n + 0.5, n, n, p, t)
+    flow, rate, limiter = control.command(steady, n + 0.5, n, n, p, t, t4)
     unlimited = steady + 0.5 * kp
     assert flow == pytest.approx(1.3 * steady, rel=1e-12)
     assert rate == pytest.approx(0.5 * ki + (1.3 * steady - unlimited) / TRACKING_TIME, rel=1e-12)
+    assert limiter == ACCELERATION
     # far below: the deceleration schedule 0.5 x steady
-    flow, _ = control.command(steady, n - 0.5, n, n, p, t)
+    flow, _, limiter = control.command(steady, n - 0.5, n, n, p, t, t4)
     assert flow == pytest.approx(0.5 * steady, rel=1e-12)
+    assert limiter == DECELERATION
+    # below the minimum fuel flow the deceleration schedule gives way to it
+    tiny = control.minimum_fuel / (0.5 * steady / p) * 0.5     # a delivery pressure that low
+    flow, _, limiter = control.command(0.0, 0.0, n, n, tiny, t, t4)
+    assert (flow, limiter) == (control.minimum_fuel, MINIMUM_FUEL)
+    # demand at the N1 limit: the governor, reported as the N1 limit
+    top = control.max_speed
+    _, _, limiter = control.command(control.steady_fuel(top, p, t), top, top, top, p, t, t4)
+    assert limiter == N1_LIMIT
+
+
+def test_the_t4_limiter_takes_over_from_the_governor_with_its_own_gain(control):
+    p, t = 1.0e6, 320.0
+    n = control.schedule_speed[5]
+    steady = control.steady_fuel(n, p, t)
+    over = control.t4_max + 10.0
+    kp_t4 = PARAMS["temperature_limiter_gain"] * control.engine.design_fuel_flow / control.t4_max
+    assert control.kp_t4 == pytest.approx(kp_t4, rel=1e-15)
+    flow, rate, limiter = control.command(steady, n + 0.01, n, n, p, t, over)
+    assert limiter == T4_LIMIT
+    assert flow == pytest.approx(steady - 10.0 * kp_t4, rel=1e-12)
+    # its integral action: the error in the governor's units over the integral time
+    assert rate == pytest.approx(-10.0 * kp_t4 / control.kp * control.ki, rel=1e-12)
+    # below the limit the governor is back where it asks for less (the lower candidate wins)
+    below = control.t4_max - 100.0
+    assert 100.0 * kp_t4 > 0.01 * control.kp
+    assert control.command(steady, n + 0.01, n, n, p, t, below)[2] == GOVERNOR
+
+
+def test_the_n2_limiter_holds_the_hp_spool_of_a_turbofan():
+    from fmus.engine.turbofan import Turbofan
+    params = defaults("turbofan.toml")
+    control = FuelControl(Turbofan(), params)
+    assert control.n2_max == params["max_hp_shaft_speed"]
+    p, t = 1.0e6, 320.0
+    steady = control.steady_fuel(1.0, p, t)
+    # LP error 0.05 wants more fuel, the HP spool 0.01 above its limit wants less
+    flow, rate, limiter = control.command(steady, 0.95, 0.9, control.n2_max + 0.01, p, t, 0.0)
+    assert limiter == N2_LIMIT
+    assert rate == pytest.approx(-0.01 * control.ki + (flow - (steady - 0.01 * control.kp)) / TRACKING_TIME,
+                                 rel=1e-12)
 
 
 def test_flameout_and_relight_have_hysteresis(control):

@@ -154,3 +154,59 @@ def test_a_lower_bypass_ratio_by_parameters_alone_gives_a_smaller_fan_and_higher
     b = other.performance(other.design_state, other.design_inlet, other.design_fuel_flow)
     assert b.max_relative_residual < 1e-9
     assert other.bypass_area < engine.bypass_area and b.tsfc > a.tsfc
+
+
+def _check_conservation_with_load(engine, perf, load):
+    """Mass and energy across the engine with customer bleed (at the HP compressor exit's
+    enthalpy) and HP power offtake leaving it; the shaft works from the shaft balances."""
+    bleed, offtake = load
+    s, b = stations(perf), {name: (a, c) for name, a, c in perf.balances}
+    wf, eta_m = perf.fuel_flow, engine.params["mechanical_efficiency"]
+    w_bleed = bleed * s["3"].mass_flow
+    assert s["7"].mass_flow + s["22"].mass_flow + w_bleed == pytest.approx(s["1"].mass_flow + wf, rel=1e-9)
+    assert b["HP shaft power"][1] == pytest.approx(b["HP shaft power"][0], rel=1e-9)
+    turbine_work = (b["HP shaft power"][0] + b["LP shaft power"][0]) / eta_m
+    energy_in = s["1"].energy_flow + wf * engine._fuel_energy
+    energy_out = (s["7"].energy_flow + s["22"].energy_flow + w_bleed * s["3"].enthalpy + offtake
+                  + (1.0 - eta_m) * turbine_work)
+    assert energy_out == pytest.approx(energy_in, rel=1e-9)
+
+
+@pytest.mark.parametrize("cooling", [0.0, 0.06])
+def test_bleed_offtake_and_cooling_conserve_mass_and_energy_in_steady_states(cooling):
+    engine = Turbofan(turbine_cooling_fraction=cooling)
+    design = engine.performance(engine.design_state, engine.design_inlet, engine.design_fuel_flow)
+    assert design.max_relative_residual < 1e-9     # the design accounts for the cooling air
+    _check_conservation_with_load(engine, design, (0.0, 0.0))
+    t, p = isa.temperature_pressure(11000.0)
+    inlet = inlet_conditions(p, t, 0.78)
+    for load in ((0.0, 2.0e5), (0.05, 0.0), (0.02, 1.0e5)):
+        y, wf = steady_state(engine, inlet, 0.9, load=load)
+        perf = engine.performance(y, inlet, wf, load)
+        assert perf.max_relative_residual < 1e-9, load
+        _check_conservation_with_load(engine, perf, load)
+
+
+def test_cooling_air_costs_thrust_and_fuel_at_the_same_turbine_inlet_temperature():
+    """Cooling air bypasses the combustor and HP turbine: at the design T4 the engine burns
+    less fuel (less air heated) and gives less thrust (less work from the hot gas)."""
+    plain, cooled = Turbofan(), Turbofan(turbine_cooling_fraction=0.06)
+    for e in (plain, cooled):
+        e.perf = e.performance(e.design_state, e.design_inlet, e.design_fuel_flow)
+    assert cooled.design_fuel_flow == pytest.approx(0.94 * plain.design_fuel_flow, rel=1e-12)
+    assert cooled.perf.net_thrust < 0.99 * plain.perf.net_thrust
+
+
+def test_typical_cruise_bleed_and_offtake_put_tsfc_in_the_cfm56_band():
+    """At the default cruise thrust (28.45 kN, 11 km, Mach 0.78) with the data file's typical
+    bleed (2 percent) and offtake (100 kW): TSFC 15.5-18.5 g/(kN s), CFM56-class engines'
+    band (issue 18), and 2-6 percent above the unloaded engine's."""
+    from fmus.engine.fmu import cruise_start, throttle_for_thrust
+    p, t, mach, _, fuel, bleed, offtake = cruise_start(Turbofan, "turbofan.toml")
+    assert (bleed, offtake) == (0.02, 1.0e5)
+    tsfc = fuel / 28454.0 * 1e6
+    assert 15.5 <= tsfc <= 18.5
+    system = EngineSystem(Turbofan(), PARAMS)
+    throttle_for_thrust(system, p, t, mach, 28454.0)
+    unloaded = system.outputs()[3] / 28454.0 * 1e6
+    assert 1.02 < tsfc / unloaded < 1.06, (tsfc, unloaded)

@@ -260,3 +260,27 @@ def test_a_start_with_a_limited_fuel_supply_is_steady_or_refused_clearly(engine)
     system.set_inputs(inlet.ambient_pressure, inlet.ambient_temperature, 0.78, 0.8, 0.0)
     with pytest.raises(SteadyStateError, match="fuel_supply 0 at the start"):
         system.trim()
+
+
+def test_bleed_and_offtake_leave_the_engine_in_its_balances():
+    """Customer bleed at the compressor exit and shaft offtake (Eq. 5.103 with the offtake):
+    mass and energy across the engine in a steady state at cruise."""
+    engine = Turbojet()
+    t, p = isa.temperature_pressure(11000.0)
+    inlet = inlet_conditions(p, t, 0.78)
+    load = (0.03, 1.5e5)
+    y, wf = steady_state(engine, inlet, 0.9, load=load)
+    perf = engine.performance(y, inlet, wf, load)
+    assert perf.max_relative_residual < 1e-9
+    s = {st.name: st for st in perf.stations}
+    w_bleed = load[0] * s["2"].mass_flow
+    assert s["5"].mass_flow + w_bleed == pytest.approx(s["1"].mass_flow + wf, rel=1e-9)
+    eta_m = engine.params["mechanical_efficiency"]
+    j34 = s["3"].mass_flow * (s["3"].enthalpy - s["4"].enthalpy)
+    assert eta_m * j34 == pytest.approx(s["2"].mass_flow * (s["2"].enthalpy - s["1"].enthalpy) + load[1], rel=1e-9)
+    energy_in = s["1"].energy_flow + wf * engine._fuel_energy
+    energy_out = s["5"].energy_flow + w_bleed * s["2"].enthalpy + load[1] + (1.0 - eta_m) * j34
+    assert energy_out == pytest.approx(energy_in, rel=1e-9)
+    # the load costs fuel at the same speed
+    _, plain = steady_state(engine, inlet, 0.9)
+    assert wf > 1.02 * plain

@@ -24,6 +24,9 @@ class StubEngineSlave(UnitSlave):
         Input("throttle", "1", 0.8, "power lever, 0 = idle, 1 = maximum", min=0.0, max=1.0),
         Input("fuel_supply", "1", 1.0, "fraction of the demanded fuel flow delivered",
               min=0.0, max=1.0),
+        Input("customer_bleed", "1", 0.0, "fraction of compressor exit flow bled (unused by this stub)",
+              min=0.0, max=1.0),
+        Input("power_offtake", "W", 0.0, "shaft power offtake (unused by this stub)", min=0.0),
         Parameter("max_static_thrust", "N", 120000.0, "sea-level static thrust at N = 1", min=0.0),
         Parameter("idle_speed", "1", 0.6, "relative spool speed at idle", min=0.0, max=1.0),
         Parameter("spool_time_constant", "s", 1.5, "spool time constant", min=1.0e-3),
@@ -50,6 +53,10 @@ class StubEngineSlave(UnitSlave):
         Output("exhaust_gas_temperature", "K", "turbine exit total temperature"),
         Output("inlet_mass_flow", "kg/s", "inlet mass flow"),
         Output("tsfc", "kg/(N.s)", "fuel flow / net thrust"),
+        Output("turbine_inlet_temperature_out", "K", "turbine inlet temperature (EGT + 300 K here)"),
+        Output("surge_margin", "1", "compressor surge margin (a constant 0.2 here)"),
+        Output("surge_margin_fan", "1", "fan surge margin (equals surge_margin)"),
+        Output("limiter", None, "fuel-control limit in control (always 0, the governor)", type="Integer"),
     )
     state_attributes = ("_speed",)
     #: the spool starts at the speed the inputs schedule; the outputs at t = 0 use them all
@@ -78,4 +85,7 @@ class StubEngineSlave(UnitSlave):
         self.fuel_flow = self.specific_fuel_consumption * self.gross_thrust * self.fuel_supply
         self.shaft_speed = self.shaft_speed_lp = speed
         self.exhaust_gas_temperature = self.ambient_temperature + 600.0 * speed ** 2
+        self.turbine_inlet_temperature_out = self.exhaust_gas_temperature + 300.0
+        self.surge_margin = self.surge_margin_fan = 0.2
+        self.limiter = 0
         self.tsfc = self.fuel_flow / self.net_thrust if self.net_thrust > 1.0 else 0.0
