@@ -17,6 +17,18 @@ DATA_DIR = Path(__file__).resolve().parent.parent / "data"
 #: an engine's load besides its thrust: (customer bleed, fraction of the (HP) compressor
 #: exit flow; power offtake from the (HP) shaft, W); none by default
 NO_LOAD = (0.0, 0.0)
+#: relative (HP) spool speeds between which the power offtake is shed (its generators and
+#: pumps drop off line, as a running-down engine's do): none below the first, all above
+#: the second (the flight idles lie above it), linear between
+OFFTAKE_CUTOUT = (0.25, 0.40)
+
+
+def offtake_at(offtake: float, speed: float) -> float:
+    """The power offtake the (HP) spool at relative ``speed`` carries (``OFFTAKE_CUTOUT``)."""
+    low, high = OFFTAKE_CUTOUT
+    if speed >= high:
+        return offtake
+    return offtake * (speed - low) / (high - low) if speed > low else 0.0
 
 
 class EngineDesignError(ValueError):

@@ -31,7 +31,7 @@ from .inlet import InletConditions, design_inlet
 from .maps import MapError, ModifiedCompressorMap, ScaledTurbineMap, load_map
 from .performance import Performance, Station
 from .shaft import MIN_SPEED
-from .specification import (NO_LOAD, DesignedEngine, EngineDesignError, common_problems,
+from .specification import (NO_LOAD, DesignedEngine, EngineDesignError, common_problems, offtake_at,
                             design_condition_problems)
 from .turbine import pressure_ratio_for_work
 
@@ -233,6 +233,8 @@ class Turbofan(DesignedEngine):
     def _physics(self, y, inlet, wf, load, detail):
         nl, nh, w2, w21, p02, p021, p03, p05, p06, t04 = y
         bleed, offtake = load
+        if offtake:
+            offtake = offtake_at(offtake, nh)
         p01, t01, h01, p_amb = inlet.pressure, inlet.temperature, inlet.enthalpy, inlet.ambient_pressure
         r_air = self._r_air
         sq01 = _sqrt(t01)

@@ -30,7 +30,7 @@ from .inlet import InletConditions, design_inlet
 from .maps import MapError, ModifiedCompressorMap, ScaledTurbineMap, load_map
 from .performance import Performance, Station
 from .shaft import MIN_SPEED
-from .specification import (NO_LOAD, DesignedEngine, EngineDesignError, common_problems,
+from .specification import (NO_LOAD, DesignedEngine, EngineDesignError, common_problems, offtake_at,
                             design_condition_problems)
 from .turbine import pressure_ratio_for_work
 
@@ -170,6 +170,8 @@ class Turbojet(DesignedEngine):
     def _physics(self, y, inlet, wf, load, detail):
         n, w2, p02, p04, t03 = y
         bleed, offtake = load
+        if offtake:
+            offtake = offtake_at(offtake, n)
         p01, t01, h01 = inlet.pressure, inlet.temperature, inlet.enthalpy
         # compressor (5.53-5.57) on the modified map (Figure 5.10) -> P02'
         n_c = n * _sqrt(self._t01d / t01)

@@ -210,3 +210,31 @@ def test_typical_cruise_bleed_and_offtake_put_tsfc_in_the_cfm56_band():
     throttle_for_thrust(system, p, t, mach, 28454.0)
     unloaded = system.outputs()[3] / 28454.0 * 1e6
     assert 1.02 < tsfc / unloaded < 1.06, (tsfc, unloaded)
+
+
+def test_a_windmilling_engine_takes_one_integrator_step_per_step_and_keeps_spinning():
+    """Fuel cut at the cruise (typical bleed and offtake): 10 s to run down, then 2 s. The
+    HP spool windmills (about 0.2; its offtake shed below OFFTAKE_CUTOUT) and each 20 ms
+    step is one ROS2 step (issue 18: P03 at its lower bound halved every step 8 times)."""
+    from fmus.engine.fmu import cruise_start
+    from fmus.engine.specification import OFFTAKE_CUTOUT, offtake_at
+    assert offtake_at(1e5, OFFTAKE_CUTOUT[1]) == 1e5 and offtake_at(1e5, OFFTAKE_CUTOUT[0]) == 0.0
+    assert offtake_at(1e5, sum(OFFTAKE_CUTOUT) / 2) == pytest.approx(5e4, rel=1e-12)
+    p, t, mach, throttle, _, bleed, offtake = cruise_start(Turbofan, "turbofan.toml")
+    system = EngineSystem(Turbofan(), PARAMS)
+    system.set_inputs(p, t, mach, throttle, 1.0, 0.0, bleed, offtake)
+    system.trim()
+    system.set_inputs(p, t, mach, throttle, 0.0, 0.0, bleed, offtake)
+    for _ in range(500):
+        system.step(0.02)
+    calls, step = [0], system._solver.step
+
+    def counted(*args, **kwargs):
+        calls[0] += 1
+        return step(*args, **kwargs)
+
+    system._solver.step = counted
+    for _ in range(100):
+        system.step(0.02)
+    assert calls[0] == 100
+    assert not system.lit and 0.1 < system.state[1] < 0.3 and 0.3 < system.state[0] < 0.6
