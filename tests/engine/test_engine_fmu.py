@@ -87,7 +87,12 @@ def test_throttle_outside_0_1_is_clamped_with_one_warning(built, name):
 
 @ENGINES
 @pytest.mark.parametrize("port, value", [("ambient_pressure", 0.0), ("ambient_temperature", -5.0),
-                                         ("mach", math.nan), ("throttle", math.inf)])
+                                         ("mach", math.nan), ("throttle", math.inf),
+                                         # declared = accepted (issue 18): beyond the gas
+                                         # data, the ISA's reach, the subsonic intake
+                                         ("ambient_pressure", 1.0), ("ambient_temperature", 140.0),
+                                         ("ambient_temperature", 410.0), ("mach", 1.2),
+                                         ("customer_bleed", 0.2), ("power_offtake", -1.0)])
 def test_bad_inputs_are_refused_naming_the_port(built, name, port, value):
     instance = started(built, name)
     text = refused_at_set(instance, **{port: value})
