@@ -172,17 +172,18 @@ class EngineSystem:
         available = self.supply * command
         lit = self.control.lit_after(self.lit, available, y[self._hp], y[self._kp],
                                      self.inlet.temperature) if self.mode == 0 else available > 0.0
-        f0 = None
+        f0, approximate = None, False
         if lit == self.lit and self._f_u is not None:
             if self._f_key == (self.inputs, self.lit):
                 f0 = self._f_u
             else:
                 f0 = self._corrected_rates(y, burnt, d_integrator)
+                approximate = f0 is not None
         self.lit = lit
         if self._jacobian_inputs is None or self._inputs_moved():
             self._solver.invalidate()
             self._jacobian_inputs = self.inputs
-        u = self._project(self._solver.advance(self.u, h, [lit], f0))
+        u = self._project(self._solver.advance(self.u, h, [lit], f0, f0_approximate=approximate))
         if not all(map(math.isfinite, u)):
             raise FloatingPointError("the engine equations produced a non-finite state")
         self.u = u

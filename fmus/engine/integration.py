@@ -135,10 +135,10 @@ class Ros2:
         self.jacobian_evaluations += 1
         return [[cols[j][i] for j in range(n)] for i in range(n)]
 
-    def advance(self, u, h, key=None, f0=None, depth=0):
+    def advance(self, u, h, key=None, f0=None, depth=0, f0_approximate=False):
         """u after a step ``h``, halved where the error estimate or the domain demands."""
         try:
-            result, error = self.step(u, h, key, f0)
+            result, error = self.step(u, h, key, f0, f0_approximate)
             ok = error <= self.tolerance and self.acceptable(result)
         except (ValueError, ZeroDivisionError, OverflowError):
             ok, result = False, None
@@ -148,7 +148,7 @@ class Ros2:
             if result is None:
                 raise FloatingPointError(f"no acceptable step down to {h:.3g} s")
             return result
-        middle = self.advance(u, 0.5 * h, key, f0, depth + 1)
+        middle = self.advance(u, 0.5 * h, key, f0, depth + 1, f0_approximate)
         return self.advance(middle, 0.5 * h, key, None, depth + 1)
 
     def _inverse_array(self):
@@ -160,13 +160,17 @@ class Ros2:
 
     _inv_array_of = None
 
-    def step(self, u, h, key=None, f0=None):
-        """(u after one step ``h`` from ``u``, error estimate); ``f0`` = f(u) if known."""
+    def step(self, u, h, key=None, f0=None, f0_approximate=False):
+        """(u after one step ``h`` from ``u``, error estimate); ``f0`` = f(u) if known (or an
+        approximation of it, ``f0_approximate``: the Jacobian is then differenced from f(u))."""
         if f0 is None:
             f0 = self.f(u)
         if (self._jac is None or key != self._key or self._age >= self.max_age
                 or max(map(abs, map(sub, u, self._u_j))) > self.refresh_distance):
-            self._jac = self.jacobian(u, f0)
+            # the differences from f(u) itself: a given f0 may be an approximation (the
+            # engine's input correction), and its error over the increment 1e-7 would be
+            # the Jacobian's (issue 18: thrust jumps at every refresh while a throttle moved)
+            self._jac = self.jacobian(u, self.f(u) if f0_approximate else f0)
             self._key, self._u_j, self._age, self._h = key, list(u), 0, None
         if h != self._h:
             gh = GAMMA * h
