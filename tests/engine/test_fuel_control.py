@@ -155,3 +155,36 @@ def test_design_conditions_outside_the_gas_data_are_named(name, value, words):
     problems = Turbojet.problems({**PARAMS, name: value})
     assert any(words in text for text in problems), problems
     assert Turbojet.problems({**PARAMS, "design_mach": 1.9}) == []
+
+
+def test_below_the_steady_line_the_acceleration_schedule_is_the_starting_schedule(control):
+    """A windmilling core below the line's lowest speed: 1.3 x the line's largest ratio
+    units (the relight's fuel), not 1.3 x its lowest (a hung start)."""
+    p, t = 1.0e5, 320.0
+    slow = 0.5 * control.schedule_speed[0]
+    flow, _, limiter = control.command(0.0, 1.0, slow, slow, p, t, 0.0)
+    assert limiter == ACCELERATION
+    assert flow == pytest.approx(1.3 * max(control.schedule_ratio_units) * p, rel=1e-12)
+    # corrected: the same at a hotter inlet, speeds and fuel scaled by sqrt(theta)
+    flow_hot, _, _ = control.command(0.0, 2.0, 2.0 * slow, 2.0 * slow, p, 4.0 * t, 0.0)
+    assert flow_hot == pytest.approx(2.0 * flow, rel=1e-12)
+    # just above the lowest point the schedule is the line's again
+    above = control.schedule_speed[0] * 1.001
+    flow, _, _ = control.command(0.0, 1.0, above, above, p, t, 0.0)
+    assert flow == pytest.approx(1.3 * control.steady_fuel(above, p, t), rel=1e-12)
+
+
+def test_no_floor_overrides_the_t4_limit(control):
+    p, t = 2.0e6, 320.0
+    n = control.schedule_speed[5]
+    steady = control.steady_fuel(n, p, t)
+    # decelerating while T4 is 100 K over: the T4 loop's flow, below the schedule's floor
+    over = control.t4_max + 100.0
+    candidate = steady - control.kp_t4 * 100.0
+    assert 0.0 < candidate < 0.5 * steady
+    flow, _, limiter = control.command(steady, n - 0.5, n, n, p, t, over)
+    assert limiter == T4_LIMIT
+    assert flow == pytest.approx(candidate, rel=1e-12)
+    # far over: no negative fuel
+    flow, _, limiter = control.command(steady, n - 0.5, n, n, p, t, 3.0 * control.t4_max)
+    assert (flow, limiter) == (0.0, T4_LIMIT)
