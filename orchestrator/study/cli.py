@@ -15,8 +15,10 @@ import os
 
 
 def register(commands, debug_flag, whole, real) -> None:
+    from ..cli import help_text
+
     sweep = commands.add_parser("sweep", help="run a study (grid, cases, Monte Carlo) on Dask",
-                                description=__doc__,
+                                description=help_text(__doc__),
                                 formatter_class=argparse.RawDescriptionHelpFormatter)
     sweep.add_argument("study", help="the study file (TOML), e.g. ssp/studies/cg_envelope.toml")
     sweep.add_argument("--scheduler", metavar="ADDRESS",

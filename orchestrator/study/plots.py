@@ -21,7 +21,7 @@ from .table import OK, run_file
 
 PERCENTILES = (5, 25, 50, 75, 95)
 #: the flight summaries drawn against the inputs (the table holds them all)
-FLIGHT_PLOTTED = ("fuel burnt (kg)", "distance (km)", "CG travel x (mm)")
+FLIGHT_PLOTTED = ("fuel burnt (kg)", "distance along the track (km)", "CG travel x (mm)")
 
 
 def _matrix(rows: list[dict], inputs: list[str], outputs: list[str]):

@@ -73,6 +73,7 @@ def prepare(study: Study) -> Prepared:
         record = tuple(dict.fromkeys([*study.record, *signals])) if study.record else None
         return Prepared(study.system, study.scenario, None, study.stop_time, study.step, {},
                         record, study.decimation or 1)
+    from ..aircraft import figures as figures_module
     from ..aircraft.flights import OPTIONS, RECORDED, STEP, flights
     from ..system import SystemDefinitionError
     try:
@@ -83,7 +84,7 @@ def prepare(study: Study) -> Prepared:
     except SystemDefinitionError as exc:
         raise StudyError(str(exc)) from None
     # what aerofmu fly records, and what the study summarises
-    record = sorted(set(RECORDED + [v for f in flight.figures for v in f] + list(study.record) + signals))
+    record = sorted(set(RECORDED + figures_module.needs(flight.figures) + list(study.record) + signals))
     return Prepared(flight_archive(study.engine), flight.scenario, flight,
                     study.stop_time or flight.stop_time, study.step or STEP,
                     {"algorithm": OPTIONS.algorithm, "extrapolation": OPTIONS.extrapolation},
@@ -139,6 +140,8 @@ def connect(scheduler: str | None, workers: int):
         cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
                                dashboard_address=None, silence_logs=logging.CRITICAL)
         client = Client(cluster)
+        # every worker registered before the archive is broadcast to them
+        client.wait_for_workers(workers, timeout=120)
     try:
         yield client
     finally:
@@ -241,9 +244,9 @@ def run_study(study: Study | str | Path, *, scheduler: str | None = None, worker
 
 #: the flight summaries' columns (``..aircraft.flights.summary`` without the machine's
 #: real-time factor)
-FLIGHT_SUMMARIES = ["simulated time (s)", "distance (km)", "fuel burnt (kg)", "CG travel x (mm)",
+FLIGHT_SUMMARIES = ["simulated time (s)", "distance along the track (km)", "fuel burnt (kg)", "CG travel x (mm)",
                     "altitude change (m)", "largest altitude deviation (m)", "airspeed change (m/s)",
-                    "largest heading deviation (deg)", "mean TSFC (kg/(N.s))",
+                    "largest heading deviation (deg)", "TSFC all engines (kg/(N.s))",
                     "wing tip deflection at the end (m)"]
 
 
@@ -253,12 +256,20 @@ def _run_jobs(todo: list[Job], scheduler, workers, archive_bytes, scenario_bytes
     from tqdm import tqdm
 
     with connect(scheduler, workers) as client:
-        archive_data = client.scatter(archive_bytes, broadcast=True)
-        scenario_data = client.scatter(scenario_bytes, broadcast=True) if scenario_bytes else None
+        data = {}
+
+        def share():
+            """Broadcast the archive (and scenario) to every worker: at the start, and again
+            after a lost worker, which may have taken the last copy on a cluster whose
+            workers joined after the first broadcast."""
+            data["archive"] = client.scatter(archive_bytes, broadcast=True)
+            data["scenario"] = client.scatter(scenario_bytes, broadcast=True) if scenario_bytes else None
+
+        share()
 
         def submit(job: Job, avoid: str | None = None):
             others = [w for w in client.scheduler_info(n_workers=-1)["workers"] if w != avoid]
-            return client.submit(run_case, job, archive_data, scenario_data, pure=False,
+            return client.submit(run_case, job, data["archive"], data["scenario"], pure=False,
                                  key=f"case-{job.index}-attempt-{job.attempt}",
                                  workers=others if avoid and others else None,
                                  allow_other_workers=False)
@@ -288,6 +299,7 @@ def _run_jobs(todo: list[Job], scheduler, workers, archive_bytes, scenario_bytes
                     row = future.result()
                 except Exception as exc:        # the worker died (KilledWorker), or Dask failed
                     row = _lost(job, exc)
+                    share()
                 if row["status"] not in OK and first is None:
                     bar.write(f"case {job.index} failed on {row['worker']}: {row['reason']}; "
                               "retrying it once on another worker")

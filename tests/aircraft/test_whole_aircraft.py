@@ -166,7 +166,7 @@ def test_multirate_flies_the_cruise_as_the_single_rate_run_within_the_tolerances
         assert result.run.status == "completed", result.run.reason
         runs[multirate] = summary(result), read_results(result.output)
     (multi, m), (single, s) = runs[True], runs[False]
-    for key in ("distance (km)", "fuel burnt (kg)", "CG travel x (mm)"):
+    for key in ("distance along the track (km)", "fuel burnt (kg)", "CG travel x (mm)"):
         assert multi[key] == pytest.approx(single[key], rel=RELATIVE), key
     assert np.max(np.abs(m["airframe.altitude"] - s["airframe.altitude"])) < ALTITUDE
     assert np.max(np.abs(m["airframe.true_airspeed"] - s["airframe.true_airspeed"])) < SPEED
