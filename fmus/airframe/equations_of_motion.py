@@ -51,7 +51,12 @@ STATE_6DOF = ("u", "v", "w", "p", "q", "r", "e0", "e1", "e2", "e3", "north", "ea
 class FlightModel:
     """The aircraft's dynamics: set mass and controls, then evaluate the derivatives."""
 
-    def __init__(self, data):
+    #: ISA+dT (K): the atmosphere's temperature deviation at every height (isa.atmosphere);
+    #: a class default, so models made without __init__ (the NASA check cases) fly the ISA
+    isa_temperature_deviation = 0.0
+
+    def __init__(self, data, isa_temperature_deviation: float = 0.0):
+        self.isa_temperature_deviation = isa_temperature_deviation
         self.aero = Aerodynamics(data)
         v = data.values
         self.engines = ((v["engine_1_x"], v["engine_1_y"], v["engine_1_z"]),
@@ -120,7 +125,7 @@ class FlightModel:
         With ``detail`` also returns a dict of observables (forces, loads, rates).
         """
         V, gam, chi, mu, p, q, alpha, _, _, h = s
-        ambient = atmosphere(h)
+        ambient = atmosphere(h, self.isa_temperature_deviation)
         rho, sound = ambient[2], ambient[3]
         qbar = 0.5 * rho * V * V
         aero = self.aero
@@ -159,7 +164,7 @@ class FlightModel:
     def derivatives_6dof(self, s, detail=False):
         """Time derivative of the 6-DOF state (body axes, quaternion attitude)."""
         u, v, w, p, q, r, e0, e1, e2, e3, _, _, h = s
-        ambient = atmosphere(h)
+        ambient = atmosphere(h, self.isa_temperature_deviation)
         rho, sound = ambient[2], ambient[3]
         vxz2 = u * u + w * w
         vxz = sqrt(vxz2)

@@ -38,10 +38,9 @@ _FUEL_INPUTS = ("fuel_mass", "fuel_cg_x", "fuel_cg_y", "fuel_cg_z", "fuel_ixx", 
 _CONTROLS = ("elevator", "aileron", "rudder", "flap", "wing_twist_stbd", "wing_twist_port")
 _ALL_INPUTS = ("thrust_1", "thrust_2") + _FUEL_INPUTS + _CONTROLS
 _inputs_of = attrgetter(*_ALL_INPUTS)
-_parameters_of = attrgetter("equations_of_motion", *_AIRCRAFT_PARAMETERS)
+_parameters_of = attrgetter("equations_of_motion", "isa_temperature_deviation", *_AIRCRAFT_PARAMETERS)
 _FORCE_INPUTS = ("thrust_1", "thrust_2", "fuel_mass", "fuel_cg_x", "fuel_cg_y", "fuel_cg_z") + _CONTROLS
 _CONDITION_PARAMETERS = ("initial_altitude", "initial_airspeed")
-_SLOWEST_SOUND = isa.speed_of_sound(216.65)  #: the ISA's lowest speed of sound (11-20 km), m/s
 #: how far below sea level a step may end before it counts as ground impact: the rounding
 #: drift of a flight trimmed at 0 m is some 1e-9 m per step, a real impact metres
 _GROUND_TOLERANCE = 0.01
@@ -91,6 +90,10 @@ def _ports() -> PortTable:
                   "bank angle of the trim (steady coordinated turn when not zero)"),
         Parameter("initial_heading", "rad", _CONDITION.heading, "initial heading (track in 4-DOF)"),
         Parameter("trim_flap", "rad", 0.0, "flap angle of the trim; the flap input adds to it"),
+        Parameter("isa_temperature_deviation", "K", 0.0,
+                  "ISA+dT day: static temperature above the ISA's at the same pressure (the "
+                  "height read as pressure altitude); density and speed of sound follow",
+                  min=-60.0, max=60.0),
         Parameter("equations_of_motion", None, 6,
                   "4 = the book's point-mass flight-path model with pitch dynamics, 6 = 6-DOF rigid body",
                   type="Integer"),
@@ -104,13 +107,13 @@ def _ports() -> PortTable:
         Output("calibrated_airspeed", "m/s", "calibrated airspeed", **state_output,
                initial_depends_on=_CONDITION_PARAMETERS),
         Output("mach", "1", "flight Mach number", **state_output,
-               initial_depends_on=_CONDITION_PARAMETERS),
+               initial_depends_on=(*_CONDITION_PARAMETERS, "isa_temperature_deviation")),
         Output("ambient_pressure", "Pa", "ISA static pressure at the aircraft", **state_output,
                initial_depends_on=("initial_altitude",)),
-        Output("ambient_temperature", "K", "ISA static temperature at the aircraft",
-               **state_output, initial_depends_on=("initial_altitude",)),
-        Output("air_density", "kg/m3", "ISA air density at the aircraft", **state_output,
-               initial_depends_on=("initial_altitude",)),
+        Output("ambient_temperature", "K", "static temperature at the aircraft (ISA + isa_temperature_deviation)",
+               **state_output, initial_depends_on=("initial_altitude", "isa_temperature_deviation")),
+        Output("air_density", "kg/m3", "air density at the aircraft (ISA + isa_temperature_deviation)",
+               **state_output, initial_depends_on=("initial_altitude", "isa_temperature_deviation")),
         Output("dynamic_pressure", "Pa", "dynamic pressure", **state_output,
                initial_depends_on=_CONDITION_PARAMETERS),
         Output("alpha", "rad", "angle of attack", **state_output),
@@ -180,7 +183,11 @@ class AirframeSlave(UnitSlave):
                             f"0 .. {isa.ALTITUDE_MAX:.0f} m (ground to the top of the ISA model)")
         if not self.initial_airspeed > 0.0:
             problems.append("initial_airspeed must be positive")
-        elif not problems and self.initial_airspeed >= isa.atmosphere(self.initial_altitude)[3]:
+        if not abs(self.isa_temperature_deviation) <= 60.0:
+            problems.append(f"isa_temperature_deviation {self.isa_temperature_deviation:g} K is outside "
+                            "-60 .. +60 K")
+        elif not problems and self.initial_airspeed >= isa.atmosphere(
+                self.initial_altitude, self.isa_temperature_deviation)[3]:
             problems.append(f"initial_airspeed {self.initial_airspeed:.1f} m/s is supersonic; "
                             "the airframe model is subsonic only")
         if not abs(self.initial_flight_path_angle) < 0.5 * math.pi:
@@ -235,7 +242,9 @@ class AirframeSlave(UnitSlave):
         data = self._aircraft()
         self._built_from = _parameters_of(self)
         self._zero_fuel = data.zero_fuel()
-        self._model = FlightModel(data)
+        self._model = FlightModel(data, float(self.isa_temperature_deviation))
+        #: below this speed no height's air is slower (the 11-20 km layer on this day)
+        self._slowest_sound = isa.speed_of_sound(216.65 + float(self.isa_temperature_deviation))
         self._dof = int(self.equations_of_motion)
         #: (elevator, aileron, rudder, flap) travel as flat bounds, for the in-travel test
         travel = control_limits(data.values)
@@ -248,6 +257,9 @@ class AirframeSlave(UnitSlave):
         else:
             self._derivative = self._model.derivatives_6dof
             self._after_substep = self._model.normalise_6dof
+
+    def _model_sound(self, altitude):
+        return isa.atmosphere(altitude, self._model.isa_temperature_deviation)[3]
 
     def restored(self):
         """A state saved by another instance (set up with other parameters or initial
@@ -298,8 +310,8 @@ class AirframeSlave(UnitSlave):
         if not math.isfinite(sum(state)):   # a NaN or inf anywhere makes the sum so
             raise StepError("the equations of motion diverged (non-finite state)")
         speed = state[0] if self._dof == 4 else math.hypot(state[0], state[1], state[2])
-        if speed >= _SLOWEST_SOUND and speed >= isa.atmosphere(altitude)[3]:
-            raise StepError(f"Mach {speed / isa.atmosphere(altitude)[3]:.3f}: the airframe model "
+        if speed >= self._slowest_sound and speed >= self._model_sound(altitude):
+            raise StepError(f"Mach {speed / self._model_sound(altitude):.3f}: the airframe model "
                             "is subsonic only")
         self._state = state
         self._publish()

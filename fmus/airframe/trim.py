@@ -52,7 +52,7 @@ def cl_max(data_values, flap: float) -> float:
 def stall_problems(model: FlightModel, alpha: float, speed: float, altitude: float) -> list[str]:
     """What is beyond stall at angle of attack ``alpha`` (the model's controls as set)."""
     v = model.aero.data_values
-    _, _, rho, sound = atmosphere(altitude)
+    _, _, rho, sound = atmosphere(altitude, model.isa_temperature_deviation)
     qbar = 0.5 * rho * speed * speed
     lift_wb = model.aero.lift(alpha, speed, qbar, 0.0, speed / sound)[0]
     cl_wb = lift_wb / (qbar * model.aero.s)
@@ -224,7 +224,7 @@ def trim_6dof(model: FlightModel, altitude, speed, gamma=0.0, bank=0.0, heading=
 def _initial_guess(model, altitude, speed, gamma, bank):  # pragma: no mutate block
     """Lift = weight / cos(bank) on the wing-body alone, thrust = drag estimate + climb."""
     aero = model.aero
-    rho = atmosphere(altitude)[2]
+    rho = atmosphere(altitude, model.isa_temperature_deviation)[2]
     qs = 0.5 * rho * speed * speed * aero.s
     cl = model.mass * G0 * math.cos(gamma) / (math.cos(bank) * qs)
     alpha = aero.alpha_0 + cl / aero.a_wb

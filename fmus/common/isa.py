@@ -107,8 +107,13 @@ def temperature_pressure(h: float) -> tuple[float, float]:
     return t, p_base * (t / t_base) ** exponent
 
 
-def atmosphere(h: float) -> tuple[float, float, float, float]:
-    """(temperature K, pressure Pa, density kg/m3, speed of sound m/s) at geometric h (m)."""
+def atmosphere(h: float, temperature_deviation: float = 0.0) -> tuple[float, float, float, float]:
+    """(temperature K, pressure Pa, density kg/m3, speed of sound m/s) at geometric h (m).
+
+    ``temperature_deviation`` (K): an ISA+dT day as performance charts define it: the
+    static temperature is the ISA's plus dT at the same pressure (the aircraft's height
+    read as pressure altitude), so density and speed of sound follow the temperature and
+    the pressure is the ISA's. dT = 0 gives the ISA's values bit for bit."""
     geo = EARTH_RADIUS * h / (EARTH_RADIUS + h)
     if 0.0 <= geo < 11000.0:      # fast paths: troposphere and tropopause, no layer search
         t = T0 - 0.0065 * geo
@@ -118,6 +123,7 @@ def atmosphere(h: float) -> tuple[float, float, float, float]:
         p = _TROPOPAUSE_PRESSURE * _exp(_TROPOPAUSE_RATE * (geo - 11000.0))
     else:
         t, p = temperature_pressure(h)
+    t += temperature_deviation
     return t, p, p / (R_AIR * t), _sqrt(_GAMMA_R * t)
 
 

@@ -362,3 +362,29 @@ def test_controls_beyond_their_travel_are_held_there_with_one_warning(built):
     travel = [w for w in warnings if w.startswith("airframe") and "aileron" in w]
     assert len(travel) == 1 and "beyond the travel -20.0 .. 20.0 deg" in travel[0]
     assert sum("thrust_1 = -1000.0 N is negative" in w for w in warnings) == 1
+
+
+def test_an_isa_plus_dt_day_warms_the_air_at_the_same_pressure_and_the_trim_follows(built):
+    # ISA+15 at the default 11 000 m and the same true airspeed: the pressure is the ISA's,
+    # the temperature 15 K higher, so the air is thinner by T/(T+15), the Mach number lower
+    # by sqrt(T/(T+15)), and the trim needs more lift coefficient: a larger alpha
+    standard, hot = started(built, 6), started(built, 6, isa_temperature_deviation=15.0)
+    names = ("ambient_pressure", "ambient_temperature", "air_density", "mach", "trim_alpha",
+             "true_airspeed", "altitude")
+    (p0, t0, rho0, m0, a0, v0, h0), (p1, t1, rho1, m1, a1, v1, h1) = (standard.get(*names), hot.get(*names))
+    for instance in (standard, hot):
+        instance.free()
+    assert (v1, h1) == (v0, h0)
+    assert p1 == p0 and t1 == pytest.approx(t0 + 15.0, abs=1e-12)
+    assert rho1 == pytest.approx(rho0 * t0 / t1, rel=1e-12)
+    assert m1 == pytest.approx(m0 * math.sqrt(t0 / t1), rel=1e-12)
+    assert a1 > a0 + math.radians(0.2)    # CL up by 7 %: about 0.3 deg more alpha here
+
+
+def test_an_isa_deviation_beyond_60_k_is_refused(built):
+    instance = new_instance(built("Airframe"), "airframe")
+    instance.slave.setupExperiment(startTime=0.0)
+    instance.slave.enterInitializationMode()
+    with pytest.raises(FMICallException):
+        instance.set(isa_temperature_deviation=75.0)
+    instance.free()

@@ -138,3 +138,18 @@ def test_the_model_range_and_the_subsonic_limits_are_inclusive():
     assert isa.cas_from_impact_pressure(sonic_cas * (1 - 1e-12)) == pytest.approx(isa.A0, rel=1e-9)
     with pytest.raises(ValueError, match="subsonic"):
         isa.cas_from_impact_pressure(sonic_cas * 1.01)
+
+
+# ISA+dT (issue 22's dispersion of the day's temperature): the temperature at the same
+# pressure rises by dT, density falls as 1/T and the speed of sound rises as sqrt(T)
+@pytest.mark.parametrize("geopotential, t, p, rho, a", [TABLE[0], TABLE[2]])
+@pytest.mark.parametrize("deviation", [15.0, -20.0])
+def test_an_isa_plus_dt_day_by_the_standard_s_table(geopotential, t, p, rho, a, deviation):
+    got = isa.atmosphere(isa.geometric_altitude(geopotential), deviation)
+    hot = t + deviation
+    assert got == pytest.approx((hot, p, rho * t / hot, a * math.sqrt(hot / t)), rel=1.5e-5)
+
+
+@pytest.mark.parametrize("h", [0.0, 5000.0, 11000.0, 15000.0, 30000.0])
+def test_no_deviation_is_the_isa_bit_for_bit(h):
+    assert isa.atmosphere(h, 0.0) == isa.atmosphere(h)
