@@ -427,22 +427,16 @@ class AirframeSlave(UnitSlave):
     def _check_stall(self, alpha, cl_wb):
         """Warn once per excursion beyond stall (C_Lmax at the flap setting, alpha_stall)."""
         limit = cl_max(self._model.aero.data_values, self._model.flap)
-        if cl_wb <= limit and alpha <= self.alpha_stall:
-            self._stall_warned = False
-        elif not self._stall_warned:
-            self._stall_warned = True
-            self.warn(f"beyond stall: wing-body C_L {cl_wb:.3f} (C_Lmax {limit:.3f} at flap "
-                      f"{math.degrees(self._model.flap):.1f} deg), angle of attack "
-                      f"{math.degrees(alpha):.2f} deg (alpha_stall "
-                      f"{math.degrees(self.alpha_stall):.1f} deg); the linear model is "
-                      "extrapolated")
+        self.warn_once_per_excursion(
+            "_stall_warned", cl_wb <= limit and alpha <= self.alpha_stall,
+            lambda: f"beyond stall: wing-body C_L {cl_wb:.3f} (C_Lmax {limit:.3f} at flap "
+                    f"{math.degrees(self._model.flap):.1f} deg), angle of attack "
+                    f"{math.degrees(alpha):.2f} deg (alpha_stall "
+                    f"{math.degrees(self.alpha_stall):.1f} deg); the linear model is extrapolated")
 
     def _check_alpha(self, alpha):
-        inside = self.alpha_min <= alpha <= self.alpha_max
-        if inside:
-            self._alpha_warned = False
-        elif not self._alpha_warned:
-            self._alpha_warned = True
-            self.warn(f"angle of attack {math.degrees(alpha):.2f} deg is outside the "
-                      f"aerodynamic data's validity {math.degrees(self.alpha_min):.1f} .. "
-                      f"{math.degrees(self.alpha_max):.1f} deg; the linear model is extrapolated")
+        self.warn_once_per_excursion(
+            "_alpha_warned", self.alpha_min <= alpha <= self.alpha_max,
+            lambda: f"angle of attack {math.degrees(alpha):.2f} deg is outside the aerodynamic "
+                    f"data's validity {math.degrees(self.alpha_min):.1f} .. "
+                    f"{math.degrees(self.alpha_max):.1f} deg; the linear model is extrapolated")

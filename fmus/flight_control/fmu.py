@@ -188,13 +188,11 @@ class FlightControlSlave(UnitSlave):
         """Once per excursion: a turn rate beyond what the bank limit allows is flown at
         the rate it allows."""
         flown = self._law.turn_rate(measured, commands)
-        if flown == commands.turn_rate:
-            self._turn_warned = False
-        elif not self._turn_warned:
-            self._turn_warned = True
-            self.warn(f"turn_rate_command {math.degrees(commands.turn_rate):.3g} deg/s needs more "
-                      f"bank than bank_limit {math.degrees(self.bank_limit):.3g} deg allows at "
-                      f"{measured.airspeed:.1f} m/s: flying {math.degrees(flown):.3g} deg/s")
+        self.warn_once_per_excursion(
+            "_turn_warned", flown == commands.turn_rate,
+            lambda: f"turn_rate_command {math.degrees(commands.turn_rate):.3g} deg/s needs more "
+                    f"bank than bank_limit {math.degrees(self.bank_limit):.3g} deg allows at "
+                    f"{measured.airspeed:.1f} m/s: flying {math.degrees(flown):.3g} deg/s")
 
     def _publish(self, measured=None, commands=None):
         if measured is None:

@@ -174,6 +174,16 @@ class UnitSlave(Fmi2Slave):
     def warn(self, message: str) -> None:
         self.log(f"{self.instance_name}: {message}", Fmi2Status.warning)
 
+    def warn_once_per_excursion(self, flag: str, within: bool, message) -> None:
+        """Warn once each time a condition leaves its range: ``flag`` names the (state)
+        attribute that remembers a warning was given, cleared when ``within`` again;
+        ``message()`` makes the text only when it is logged."""
+        if within:
+            setattr(self, flag, False)
+        elif not getattr(self, flag):
+            setattr(self, flag, True)
+            self.warn(message())
+
     def error(self, message: str) -> None:
         self.log(f"{self.instance_name}: {message}", Fmi2Status.error)
 
